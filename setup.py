@@ -1,0 +1,36 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "traj5455_ros"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(include=[package_name, f"{package_name}.*"]),
+    # Shipped parameter files and demo cases live in share/ as ROS expects; with pip
+    # they land in <prefix>/share/traj5455_ros, where traj5455_ros.share finds them.
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{package_name}"]),
+        (f"share/{package_name}", ["package.xml"]),
+        (f"share/{package_name}/launch", glob("launch/*.launch.py")),
+        (f"share/{package_name}/config", glob("config/*.yaml")),
+    ],
+    python_requires=">=3.10",
+    install_requires=["numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", "setuptools"],
+    extras_require={
+        "test": ["pytest>=7", "hypothesis>=6"],
+        "plot": ["matplotlib>=3.6"],
+        "bench": ["threadpoolctl>=3", "toppra", "ruckig"],
+    },
+    zip_safe=True,
+    maintainer="traj5455_ros maintainers",
+    maintainer_email="maintainers@traj5455.dev",
+    description="Minimum-time, jerk-continuous joint trajectories through via points.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "traj5455 = traj5455_ros.cli:main",
+        ],
+    },
+)

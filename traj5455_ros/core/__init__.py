@@ -1,0 +1,12 @@
+"""The ROS-free core: interpolants, exact peaks, planning. Imports neither rclpy nor messages."""
+
+from .boundary import BoundaryState
+from .errors import InfeasibleError, PlanningError
+from .interpolation import interpolate
+from .limits import Limits, check_limits
+from .methods import METHODS
+from .metrics import TrajectoryMetrics, trajectory_metrics
+from .trajectory import Peaks, Trajectory
+
+__all__ = ["BoundaryState", "InfeasibleError", "Limits", "check_limits", "METHODS", "Peaks", "PlanningError",
+           "Trajectory", "interpolate", "TrajectoryMetrics", "trajectory_metrics"]

@@ -1,0 +1,241 @@
+"""One banded linear system for every method of ``methods.py``.
+
+Unknowns are each piece's coefficients in normalized time ``s = τ / h`` ∈ [0, 1]
+(``ĉ_i = c_i h^i``), so durations from milliseconds to hours give entries of order one.
+Every piece has ``W = 6`` unknowns; coefficients above a piece's degree are pinned to
+zero by a row of their own, which keeps one stride for all methods. Rows are ordered
+along the trajectory, so the matrix is banded and LAPACK's banded LU factors it in O(N);
+the matrix depends on durations only, so all joints are solved as right-hand sides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from math import factorial
+
+import numpy as np
+from scipy.linalg import lapack
+
+from .errors import PlanningError
+from .methods import MAX_DEGREE, Layout
+
+W = MAX_DEGREE + 1
+_POWERS = np.arange(W)
+# falling factorials i!/(i-m)!: the m-th derivative of s^i at s = 1, zero for i < m
+FALLING = np.array([[factorial(i) // factorial(i - m) if i >= m else 0 for i in range(W)]
+                    for m in range(W)], dtype=float)
+
+
+@dataclass(frozen=True)
+class _Structure:
+    """Sparsity and constant parts of the system of one layout (cached per layout)."""
+
+    row: np.ndarray         # (E,) entry rows
+    col: np.ndarray         # (E,) entry columns
+    base: np.ndarray        # (E,) value before the duration scaling of continuity rows
+    piece: np.ndarray       # (E,) piece whose duration scales a continuity entry, -1: none
+    other: np.ndarray       # (E,) the neighbour piece across that knot
+    order: np.ndarray       # (E,) derivative order m of the entry's row
+    position_row: np.ndarray    # (R,) rows whose right-hand side is a via position
+    position_point: np.ndarray  # (R,) which via point
+    boundary_row: np.ndarray    # (B,) rows whose right-hand side is an imposed derivative
+    boundary_piece: np.ndarray  # (B,) first or last piece
+    boundary_order: np.ndarray  # (B,) derivative order 1..3
+    boundary_end: np.ndarray    # (B,) False: start state, True: end state
+    lower: int              # bandwidths
+    upper: int
+
+
+class _RowBuilder:
+    """Collects rows with a sort key that places them along the trajectory."""
+
+    def __init__(self):
+        self.entries: list[tuple] = []   # (key, col, base, piece, other, order) arrays
+        self.keys: list[np.ndarray] = []
+
+    def add(self, key, col, base, piece=-1, other=-1, order=0):
+        """One row per element of ``key``; ``col``/``base`` are (rows, entries) arrays."""
+        key = np.asarray(key, dtype=float)
+        first = sum(len(k) for k in self.keys)
+        if len(key) == 0:
+            return np.zeros(0, dtype=int)
+        col, base = np.broadcast_arrays(np.asarray(col), np.asarray(base, dtype=float))
+        col = col.reshape(len(key), -1)
+        base = base.reshape(len(key), -1)
+        piece, other, order = (np.broadcast_to(np.asarray(a).reshape(-1, 1) if np.ndim(a)
+                                               else np.asarray(a), col.shape)
+                               for a in (piece, other, order))
+        self.keys.append(key)
+        self.entries.append((np.repeat(np.arange(first, first + len(key)), col.shape[1]),
+                             col.ravel(), base.ravel(), piece.ravel(), other.ravel(),
+                             order.ravel()))
+        return np.arange(first, first + len(key))
+
+
+@lru_cache(maxsize=64)
+def _structure(layout: Layout) -> _Structure:
+    pieces = layout.num_pieces
+    builder = _RowBuilder()
+    last = pieces - 1
+    stride = np.arange(pieces) * W
+
+    # Station keys: station k is the knot before piece k (0: start, P: end); a row's
+    # sub-order inside a station keeps positions first, then derivatives by order.
+    def key(station, sub):
+        return np.asarray(station, dtype=float) * 16 + sub
+
+    position_rows, position_points = [], []
+    boundary = []   # (rows, piece, order, end)
+
+    rows = builder.add(key([0], 0), [[0]], [[1.0]])
+    position_rows.append(rows)
+    position_points.append([0])
+    for m in range(1, layout.start_orders + 1):
+        rows = builder.add(key([0], m), [[m]], [[factorial(m)]])
+        boundary.append((rows, 0, m, False))
+
+    # coefficients above a piece's degree are zero
+    for p in range(pieces):
+        powers = np.arange(layout.degree[p] + 1, W)
+        if len(powers):
+            builder.add(key(np.full(len(powers), p), 8 + powers), stride[p] + powers[:, None],
+                        np.ones((len(powers), 1)))
+
+    knots = np.arange(1, pieces)          # knot k joins piece k-1 (left) and piece k
+    left, right = knots - 1, knots
+    via = layout.via_knot
+    point = layout.segment[left] + 1      # via point index at a via knot
+    full_row = stride[left][:, None] + _POWERS        # all coefficients of the left piece
+    # via knots: the left piece ends on the point, the right piece starts on it
+    rows = builder.add(key(knots[via], 0), full_row[via], np.ones((via.sum(), W)))
+    position_rows.append(rows)
+    position_points.append(point[via])
+    rows = builder.add(key(knots[via], 1), stride[right[via]][:, None], [[1.0]])
+    position_rows.append(rows)
+    position_points.append(point[via])
+    # free knots: the position is continuous
+    free = ~via
+    builder.add(key(knots[free], 0),
+                np.hstack([full_row[free], stride[right[free]][:, None]]),
+                np.hstack([np.ones((free.sum(), W)), -np.ones((free.sum(), 1))]))
+    # derivative m continuous: left piece at s = 1 equals right piece at s = 0
+    for m in range(1, MAX_DEGREE):
+        has = layout.continuity >= m
+        count = int(has.sum())
+        if not count:
+            continue
+        builder.add(key(knots[has], 1 + m), full_row[has],
+                    np.broadcast_to(FALLING[m], (count, W)),
+                    piece=left[has], other=right[has], order=m)
+        builder.add(key(knots[has], 1.5 + m), stride[right[has]][:, None] + m,
+                    np.full((count, 1), -factorial(m)),
+                    piece=right[has], other=left[has], order=m)
+
+    end_row = stride[last] + _POWERS
+    rows = builder.add(key([pieces], 0), end_row[None, :], np.ones((1, W)))
+    position_rows.append(rows)
+    position_points.append([layout.segment[last] + 1])
+    for m in range(1, layout.end_orders + 1):
+        rows = builder.add(key([pieces], m), end_row[None, :], FALLING[m][None, :])
+        boundary.append((rows, last, m, True))
+
+    # A continuity row was split in two builder rows (left and right entries) so that
+    # each half carries its own scaling; merge them back into one row here.
+    # The halves have sub-orders 1+m and 1.5+m; every other key is a whole number.
+    unique_keys, row_of_builder_row = np.unique(np.floor(np.concatenate(builder.keys)),
+                                                return_inverse=True)
+    n = pieces * W
+    if len(unique_keys) != n:
+        raise AssertionError(f"{len(unique_keys)} rows for {n} unknowns")
+    row, col, base, piece, other, order = (np.concatenate(parts) for parts in
+                                           zip(*builder.entries))
+    row = row_of_builder_row[row]
+    b_rows = np.concatenate([r for r, *_ in boundary]) if boundary else np.zeros(0, int)
+    return _Structure(
+        row=row, col=col.astype(int), base=base, piece=piece.astype(int),
+        other=other.astype(int), order=order.astype(int),
+        position_row=row_of_builder_row[np.concatenate(position_rows)],
+        position_point=np.concatenate(position_points).astype(int),
+        boundary_row=row_of_builder_row[b_rows].astype(int),
+        boundary_piece=np.array([p for _, p, _, _ in boundary], dtype=int),
+        boundary_order=np.array([m for _, _, m, _ in boundary], dtype=int),
+        boundary_end=np.array([e for *_, e in boundary], dtype=bool),
+        lower=int(np.max(row - col)), upper=int(np.max(col - row)))
+
+
+class System:
+    """The factored system of one layout and one set of piece durations."""
+
+    def __init__(self, layout: Layout, durations: np.ndarray):
+        self.layout = layout
+        self.structure = s = _structure(layout)
+        self.piece_durations = durations[layout.segment] * layout.fraction
+        self.values = self._values()
+        kl, ku = s.lower, s.upper
+        n = layout.num_pieces * W
+        banded = np.zeros((2 * kl + ku + 1, n))
+        banded[kl + ku + s.row - s.col, s.col] = self.values
+        self._lu, self._pivots, info = lapack.dgbtrf(banded, kl, ku)
+        if info != 0:
+            raise PlanningError("durations: the interpolation system is singular")
+
+    def _values(self) -> np.ndarray:
+        # A continuity row is scaled by min(h_left, h_right)^m, so both sides are at
+        # most one in size whatever the durations: (h_min / h_own)^m.
+        s, h = self.structure, self.piece_durations
+        scaled = s.piece >= 0
+        own = h[s.piece[scaled]]
+        shortest = np.minimum(own, h[s.other[scaled]])
+        values = s.base.copy()
+        values[scaled] *= (shortest / own) ** s.order[scaled]
+        return values
+
+    def solve(self, positions: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Normalized coefficients (P, W, J) for (N, J) positions and (3, J) end states."""
+        rhs = self.rhs(positions, start, end)
+        x, info = lapack.dgbtrs(self._lu, self.structure.lower, self.structure.upper, rhs,
+                                self._pivots)
+        return x.reshape(self.layout.num_pieces, W, -1)
+
+    def rhs(self, positions, start, end) -> np.ndarray:
+        s = self.structure
+        rhs = np.zeros((self.layout.num_pieces * W, positions.shape[1]))
+        rhs[s.position_row] = positions[s.position_point]
+        rhs[s.boundary_row] = self._boundary_values(start, end)
+        return rhs
+
+    def _boundary_values(self, start, end) -> np.ndarray:
+        s = self.structure
+        state = np.where(s.boundary_end[:, None], end[s.boundary_order - 1],
+                         start[s.boundary_order - 1])
+        # the m-th derivative in normalized time is the physical one times h^m
+        return state * (self.piece_durations[s.boundary_piece] ** s.boundary_order)[:, None]
+
+    def duration_sensitivity(self, coefficients: np.ndarray, start, end) -> np.ndarray:
+        """d(coefficients)/d(segment durations), shape (P, W, S, J).
+
+        Implicit differentiation of A(h) x = b(h) with the same factorization:
+        A dx/dh = db/dh - (dA/dh) x. Only continuity rows and imposed-derivative rows
+        depend on h; the row scaling drops out because those rows vanish at the solution.
+        """
+        s, h, layout = self.structure, self.piece_durations, self.layout
+        pieces, joints = layout.num_pieces, coefficients.shape[2]
+        x = coefficients.reshape(pieces * W, joints)
+        residual = np.zeros((pieces * W, pieces, joints))
+        scaled = s.piece >= 0
+        # an entry's unscaled value carries h_own^-m: its derivative is -m/h_own times it
+        np.add.at(residual, (s.row[scaled], s.piece[scaled]),
+                  (-s.order[scaled] / h[s.piece[scaled]] * self.values[scaled])[:, None]
+                  * x[s.col[scaled]])
+        boundary = self._boundary_values(start, end)
+        np.add.at(residual, (s.boundary_row, s.boundary_piece),
+                  -(s.boundary_order / h[s.boundary_piece])[:, None] * boundary)
+        # dx/dh_piece = -A^{-1} dR/dh_piece, then chain rule to segment durations
+        solved, info = lapack.dgbtrs(self._lu, s.lower, s.upper,
+                                     -residual.reshape(pieces * W, -1), self._pivots)
+        per_piece = solved.reshape(pieces, W, pieces, joints) * layout.fraction[:, None]
+        num_segments = int(layout.segment[-1]) + 1
+        by_segment = np.zeros((num_segments, pieces * W * joints))
+        np.add.at(by_segment, layout.segment, np.moveaxis(per_piece, 2, 0).reshape(pieces, -1))
+        return np.moveaxis(by_segment.reshape(num_segments, pieces, W, joints), 0, 2)

@@ -1,0 +1,88 @@
+"""A planned joint trajectory: piecewise polynomials in time with exact peaks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.interpolate import PPoly
+
+from .assembly import W
+from .errors import PlanningError
+from .methods import Layout
+from .peaks import piece_peaks
+
+# Tolerance on the time range, relative to the duration: a clock that reads the end
+# time back through a sum of floats may land a few ulps past it.
+_TIME_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class Peaks:
+    """Per-joint maxima over the whole trajectory, each (J,)."""
+
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray
+
+    def as_array(self) -> np.ndarray:
+        """(3, J): velocity, acceleration, jerk."""
+        return np.stack([self.velocity, self.acceleration, self.jerk])
+
+
+class Trajectory:
+    """Positions q(t) for J joints through N via points, t in [0, duration].
+
+    Built by ``interpolate``; pieces are polynomials of degree ≤ 5 in local time.
+    """
+
+    def __init__(self, method: str, layout: Layout, durations: np.ndarray,
+                 normalized: np.ndarray):
+        self.method = method
+        self.layout = layout
+        self.durations = durations                       # (N-1,) via-to-via seconds
+        self.breakpoints = np.concatenate([[0.0], np.cumsum(durations)])   # (N,)
+        self.piece_durations = durations[layout.segment] * layout.fraction  # (P,)
+        self.knots = np.concatenate([[0.0], np.cumsum(self.piece_durations)])  # (P+1,)
+        self.knots[-1] = self.breakpoints[-1]
+        self.normalized = normalized                     # (P, W, J) coefficients in s = τ/h
+        local = normalized / self.piece_durations[:, None, None] ** np.arange(W)[:, None]
+        self._ppoly = PPoly(local[:, ::-1].transpose(1, 0, 2), self.knots, extrapolate=False)
+
+    @property
+    def duration(self) -> float:
+        return float(self.breakpoints[-1])
+
+    @property
+    def num_joints(self) -> int:
+        return self.normalized.shape[2]
+
+    def evaluate(self, t, derivative: int = 0) -> np.ndarray:
+        """The derivative-th time derivative at times t: (len(t), J), or (J,) for scalar t."""
+        if derivative not in range(W):
+            raise PlanningError(f"derivative: must be 0 to {W - 1}, got {derivative!r}")
+        times = np.asarray(t, dtype=float)
+        slack = _TIME_SLACK * max(1.0, self.duration)
+        if not np.all((times >= -slack) & (times <= self.duration + slack)):
+            raise PlanningError(
+                f"t: must lie in [0, {self.duration:g}] s (the trajectory's duration)")
+        return self._ppoly(np.clip(times, 0.0, self.duration), nu=derivative)
+
+    def state(self, t: float) -> np.ndarray:
+        """(4, J) position, velocity, acceleration and jerk at time t."""
+        return np.stack([self.evaluate(t, d) for d in range(4)])
+
+    @cached_property
+    def piece_peaks(self) -> tuple[np.ndarray, np.ndarray]:
+        """Peak |velocity|, |acceleration|, |jerk| per piece, (3, P, J), and where they
+        are (normalized time in the piece, (3, P, J))."""
+        return piece_peaks(self.normalized, self.piece_durations)
+
+    def peaks(self) -> Peaks:
+        """Exact per-joint maxima of |velocity|, |acceleration| and |jerk|."""
+        return Peaks(*self.piece_peaks[0].max(axis=1))
+
+    def as_ppoly(self) -> PPoly:
+        """The trajectory as a scipy PPoly (breakpoints ``knots``, values (J,))."""
+        return PPoly(self._ppoly.c.copy(), self.knots.copy(), extrapolate=False)

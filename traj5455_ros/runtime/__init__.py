@@ -1,0 +1,1 @@
+"""ROS-free execution pieces the nodes delegate to: requests, worker, stream, splice, gantry."""
