@@ -46,6 +46,11 @@ class _Structure:
     lower: int              # bandwidths
     upper: int
 
+    @property
+    def band_index(self) -> np.ndarray:
+        """Flat index of each entry in LAPACK's banded storage (2·kl + ku + 1, n)."""
+        return (self.lower + self.upper + self.row - self.col) * (self.row.max() + 1) + self.col
+
 
 class _RowBuilder:
     """Collects rows with a sort key that places them along the trajectory."""
@@ -164,6 +169,11 @@ def _structure(layout: Layout) -> _Structure:
         lower=int(np.max(row - col)), upper=int(np.max(col - row)))
 
 
+@lru_cache(maxsize=64)
+def _band_index(layout: Layout) -> np.ndarray:
+    return _structure(layout).band_index
+
+
 class System:
     """The factored system of one layout and one set of piece durations."""
 
@@ -172,11 +182,9 @@ class System:
         self.structure = s = _structure(layout)
         self.piece_durations = durations[layout.segment] * layout.fraction
         self.values = self._values()
-        kl, ku = s.lower, s.upper
-        n = layout.num_pieces * W
-        banded = np.zeros((2 * kl + ku + 1, n))
-        banded[kl + ku + s.row - s.col, s.col] = self.values
-        self._lu, self._pivots, info = lapack.dgbtrf(banded, kl, ku)
+        banded = np.zeros((2 * s.lower + s.upper + 1, layout.num_pieces * W))
+        banded.flat[_band_index(layout)] = self.values
+        self._lu, self._pivots, info = lapack.dgbtrf(banded, s.lower, s.upper)
         if info != 0:
             raise PlanningError("durations: the interpolation system is singular")
 
