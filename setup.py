@@ -31,6 +31,9 @@ setup(
     entry_points={
         "console_scripts": [
             "traj5455 = traj5455_ros.cli:main",
+            "planner = traj5455_ros.nodes.planner_node:main",
+            "gantry_sim = traj5455_ros.nodes.gantry_node:main",
+            "send_via_points = traj5455_ros.nodes.send_via_points:main",
         ],
     },
 )

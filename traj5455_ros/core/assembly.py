@@ -247,3 +247,59 @@ class System:
         by_segment = np.zeros((num_segments, pieces * W * joints))
         np.add.at(by_segment, layout.segment, np.moveaxis(per_piece, 2, 0).reshape(pieces, -1))
         return np.moveaxis(by_segment.reshape(num_segments, pieces, W, joints), 0, 2)
+
+    def duration_gradients(self, coefficients: np.ndarray, start, end, cotangents: np.ndarray,
+                           joints: np.ndarray) -> np.ndarray:
+        """Gradients by segment duration of C linear functionals of the coefficients, (C, S).
+
+        Functional c is Σ_{p,i} cotangents[c, p, i] · coefficients[p, i, joints[c]], with
+        cotangents (C, P, W) and joints (C,). The adjoint of ``duration_sensitivity``
+        (same result, contracted): one transposed solve per functional instead of one solve
+        per (piece, joint) and no (P, W, S, J) array, for when few functionals are needed.
+        """
+        s, h, layout = self.structure, self.piece_durations, self.layout
+        groups = _residual_groups(layout)
+        adjoint, info = lapack.dgbtrs(self._lu, s.lower, s.upper,
+                                      cotangents.reshape(len(joints), -1).T, self._pivots, trans=1)
+        # dR/dh_piece as in duration_sensitivity, summed per (row, piece) first:
+        # an entry's derivative is -m/h_own times its value
+        x = coefficients.reshape(layout.num_pieces * W, -1)
+        scaled = s.piece >= 0
+        weight = -s.order[scaled] / h[s.piece[scaled]] * self.values[scaled]
+        residual = np.zeros((groups.count, x.shape[1]))
+        np.add.at(residual, groups.of_entry, weight[:, None] * x[s.col[scaled]])
+        residual[groups.boundary] += (-(s.boundary_order / h[s.boundary_piece])[:, None]
+                                     * self._boundary_values(start, end))
+        # d(ω·x)/dh_piece = -λᵀ dR/dh_piece with λ = A^-T ω, then pieces to segments
+        terms = adjoint[groups.row] * residual[:, joints]
+        return -(groups.to_segment @ terms).T
+
+
+@dataclass(frozen=True)
+class _ResidualGroups:
+    """The rows of R = A x - b that depend on a piece duration, one per (row, piece)."""
+
+    count: int
+    row: np.ndarray         # (G,) row of each group
+    of_entry: np.ndarray    # (E,) group of each h-dependent entry of A
+    boundary: np.ndarray    # (B,) group of each imposed-derivative row
+    to_segment: object      # sparse (S, G): d h_piece / d h_segment of each group's piece
+
+
+@lru_cache(maxsize=64)
+def _residual_groups(layout: Layout) -> _ResidualGroups:
+    from scipy.sparse import csr_matrix
+
+    s = _structure(layout)
+    scaled = s.piece >= 0
+    pairs = np.concatenate([np.stack([s.row[scaled], s.piece[scaled]], axis=1),
+                            np.stack([s.boundary_row, s.boundary_piece], axis=1)])
+    unique, group = np.unique(pairs, axis=0, return_inverse=True)
+    group = group.ravel()
+    entries = int(scaled.sum())
+    piece = unique[:, 1]
+    to_segment = csr_matrix((layout.fraction[piece], (layout.segment[piece],
+                                                      np.arange(len(unique)))),
+                            shape=(int(layout.segment[-1]) + 1, len(unique)))
+    return _ResidualGroups(len(unique), unique[:, 0], group[:entries], group[entries:],
+                           to_segment)

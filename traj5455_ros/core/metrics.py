@@ -2,8 +2,8 @@
 
 Acceleration and jerk integrals are taken of the Euclidean norm over joints, which for a
 Cartesian gantry is the end effector's acceleration (the paper's Tables 2 and 3). They
-are exact: each piece is a polynomial, so ∫ p(s)² ds over [0, 1] is a quadratic form in
-its coefficients with the Hilbert matrix 1/(i + k + 1) — no sampling.
+are exact, and the very integrals the time–energy and time–jerk costs minimize
+(``costs.Cost.integral``: a quadratic form in each piece's coefficients, no sampling).
 
 Jerk steps are per joint (the quantity the jerk limits bound) and include both ends: the
 robot is at rest before t = 0 and after t = T, so a nonzero jerk there is a step too.
@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assembly import W
+from .costs import make_cost
 from .errors import PlanningError
 from .peaks import derivative_polynomial
 from .trajectory import Peaks, Trajectory
@@ -25,7 +26,9 @@ from .trajectory import Peaks, Trajectory
 # the C2 methods are a sizeable fraction of it.
 STEP_TOLERANCE = 1e-6
 
-_HILBERT = 1.0 / (np.arange(W)[:, None] + np.arange(W)[None, :] + 1.0)
+# ∫‖q̈‖² dt and ∫‖q⃛‖² dt are these costs' integrands
+_ACCELERATION_SQUARED = make_cost("time_energy", {})
+_JERK_SQUARED = make_cost("time_jerk", {})
 
 
 @dataclass(frozen=True)
@@ -92,31 +95,38 @@ def _derivative_by_joint(trajectory: Trajectory, order: int) -> np.ndarray:
     return derivative_polynomial(np.moveaxis(trajectory.normalized, 1, 2), order)
 
 
-def squared_norm_integral(trajectory: Trajectory, order: int) -> float:
-    """Exact ∫₀ᵀ ‖d^order q / dt^order‖² dt, the norm taken over joints."""
-    if order not in range(1, W):
-        raise PlanningError(f"order: must be 1 to {W - 1}, got {order!r}")
+def _integral(cost, trajectory: Trajectory) -> float:
+    return float(cost.integral(trajectory.normalized, trajectory.piece_durations).sum())
+
+
+def _check_order(order: int, lowest: int) -> None:
+    if order not in range(lowest, W):
+        raise PlanningError(f"order: must be {lowest} to {W - 1}, got {order!r}")
+
+
+def _piece_ends(trajectory: Trajectory, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """The order-th derivative of every piece at its start and at its end, each (P, J)."""
     coefficients = _derivative_by_joint(trajectory, order)
-    size = coefficients.shape[-1]
-    per_piece = np.einsum("pji,ik,pjk->p", coefficients, _HILBERT[:size, :size], coefficients)
-    # d^m q/dt^m = p(s) / h^m with dt = h ds, so each piece contributes ∫p² ds / h^(2m-1)
-    return float(np.sum(per_piece / trajectory.piece_durations ** (2 * order - 1)))
+    scale = trajectory.piece_durations[:, None] ** order
+    return coefficients[..., 0] / scale, coefficients.sum(axis=-1) / scale
+
+
+def knot_jumps(trajectory: Trajectory, order: int) -> np.ndarray:
+    """(P-1, J) right minus left limit of the order-th derivative at each interior knot."""
+    _check_order(order, 0)
+    at_start, at_end = _piece_ends(trajectory, order)
+    return at_start[1:] - at_end[:-1]
 
 
 def derivative_steps(trajectory: Trajectory, order: int) -> np.ndarray:
-    """(P+1, J) step of the order-th derivative at every knot, ends against rest.
+    """(P+1, J) step of the order-th derivative (≥ 1) at every knot, ends against rest.
 
-    Row 0 is the value at t = 0 (a step up from rest), row P the value at t = T negated
-    (the step down to rest), rows in between right limit minus left limit.
+    Row 0 is the value at t = 0 (the step up from rest), row P the value at t = T
+    negated (the step down to rest), the rows between are ``knot_jumps``.
     """
-    if order not in range(1, W):
-        raise PlanningError(f"order: must be 1 to {W - 1}, got {order!r}")
-    coefficients = _derivative_by_joint(trajectory, order)
-    scale = trajectory.piece_durations[:, None] ** order
-    at_start = coefficients[..., 0] / scale          # each piece at s = 0, (P, J)
-    at_end = coefficients.sum(axis=-1) / scale       # each piece at s = 1
-    zero = np.zeros((1, trajectory.num_joints))
-    return np.concatenate([at_start, zero]) - np.concatenate([zero, at_end])
+    _check_order(order, 1)
+    at_start, at_end = _piece_ends(trajectory, order)
+    return np.concatenate([at_start[:1], at_start[1:] - at_end[:-1], -at_end[-1:]])
 
 
 def trajectory_metrics(trajectory: Trajectory) -> TrajectoryMetrics:
@@ -125,8 +135,8 @@ def trajectory_metrics(trajectory: Trajectory) -> TrajectoryMetrics:
         method=trajectory.method,
         execution_time=trajectory.duration,
         peaks=trajectory.peaks(),
-        acceleration_integral=squared_norm_integral(trajectory, 2),
-        jerk_integral=squared_norm_integral(trajectory, 3),
+        acceleration_integral=_integral(_ACCELERATION_SQUARED, trajectory),
+        jerk_integral=_integral(_JERK_SQUARED, trajectory),
         jerk_step_times=trajectory.knots.copy(),
         jerk_steps=np.abs(derivative_steps(trajectory, 3)).max(axis=1),
     )

@@ -16,6 +16,8 @@ from .peaks import piece_peaks
 # Tolerance on the time range, relative to the duration: a clock that reads the end
 # time back through a sum of floats may land a few ulps past it.
 _TIME_SLACK = 1e-9
+# Parts of a concatenation must meet to this relative precision (rounding of the solves).
+_JUNCTION_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -86,3 +88,44 @@ class Trajectory:
     def as_ppoly(self) -> PPoly:
         """The trajectory as a scipy PPoly (breakpoints ``knots``, values (J,))."""
         return PPoly(self._ppoly.c.copy(), self.knots.copy(), extrapolate=False)
+
+    @classmethod
+    def concatenate(cls, parts: list["Trajectory"]) -> "Trajectory":
+        """One trajectory running ``parts`` one after the other.
+
+        Each junction is a via knot, continuous up to the derivatives both neighbouring
+        ends impose (C3 for methods that impose the jerk): the parts must already meet
+        there in position and those derivatives, or this is a PlanningError.
+        """
+        if not parts:
+            raise PlanningError("parts: need at least one trajectory to concatenate")
+        method = parts[0].method
+        for index, (before, after) in enumerate(zip(parts, parts[1:]), start=1):
+            if after.method != method or after.num_joints != before.num_joints:
+                raise PlanningError(f"parts[{index}]: method {after.method!r} with "
+                                    f"{after.num_joints} joints cannot follow {method!r} "
+                                    f"with {before.num_joints}")
+            orders = min(before.layout.end_orders, after.layout.start_orders)
+            leaving, entering = before.state(before.duration), after.state(0.0)
+            scale = np.maximum(np.abs(leaving), np.abs(entering)).max(axis=1, keepdims=True)
+            if np.any(np.abs(leaving - entering)[:orders + 1] > _JUNCTION_TOLERANCE
+                      * np.maximum(scale[:orders + 1], 1.0)):
+                raise PlanningError(f"parts[{index}]: does not start in the state (position "
+                                    f"and {orders} derivatives) where parts[{index - 1}] ends")
+        layouts = [part.layout for part in parts]
+        offsets = np.cumsum([0] + [len(part.durations) for part in parts[:-1]])
+        junctions = [min(a.end_orders, b.start_orders) for a, b in zip(layouts, layouts[1:])]
+        knots = [layouts[0].via_knot]
+        continuity = [layouts[0].continuity]
+        for layout, junction in zip(layouts[1:], junctions):
+            knots += [[True], layout.via_knot]
+            continuity += [[junction], layout.continuity]
+        layout = Layout(
+            segment=np.concatenate([l.segment + o for l, o in zip(layouts, offsets)]),
+            fraction=np.concatenate([l.fraction for l in layouts]),
+            degree=np.concatenate([l.degree for l in layouts]),
+            via_knot=np.concatenate(knots).astype(bool),
+            continuity=np.concatenate(continuity).astype(int),
+            start_orders=layouts[0].start_orders, end_orders=layouts[-1].end_orders)
+        return cls(method, layout, np.concatenate([part.durations for part in parts]),
+                   np.concatenate([part.normalized for part in parts]))

@@ -26,6 +26,8 @@ The acceleration reported at a sample instant is the one *after* the instant
 (right limit): ZOH makes ``x''`` jump when the delayed input changes, and the
 value after the jump is the acceleration the drive is applying from now on. It
 depends only on commands already received, because of the one-sample delay.
+Dynamics above the Nyquist frequency (e.g. a 30 Hz mode at a 20 ms step) are
+still integrated exactly but appear aliased in the samples, as on real hardware.
 """
 
 from __future__ import annotations
@@ -94,15 +96,14 @@ def _normalize(name: str, value: object, *, allow_zero: bool) -> float | tuple[f
     return float(array) if array.ndim == 0 else tuple(float(v) for v in array)
 
 
-def _normalize_limit(name: str, value: object, forbidden: float) -> float | tuple[float, ...] | None:
+def _normalize_limit(name: str, value: object, open_side: float) -> float | tuple[float, ...] | None:
     if value is None:
         return None
     array = _as_float_array(name, value)
     for v in array.ravel():
-        if math.isnan(v) or v == forbidden:
-            raise GantryParameterError(
-                f"{name}: must be a number (an infinite bound only on the open side), got {_fmt(v)}"
-            )
+        # An infinite bound is allowed only on its open side (-inf for a minimum).
+        if math.isnan(v) or v == -open_side:
+            raise GantryParameterError(f"{name}: must be finite or {_fmt(open_side)}, got {_fmt(v)}")
     return float(array) if array.ndim == 0 else tuple(float(v) for v in array)
 
 
@@ -175,8 +176,8 @@ class GantryParameters:
                 raise GantryParameterError(f"{name}: must be a scalar, got {len(value)} values")
             put(name, value)
 
-        position_min = _normalize_limit("position_min", self.position_min, math.inf)
-        position_max = _normalize_limit("position_max", self.position_max, -math.inf)
+        position_min = _normalize_limit("position_min", self.position_min, -math.inf)
+        position_max = _normalize_limit("position_max", self.position_max, math.inf)
         if position_min is not None and position_max is not None:
             try:
                 low, high = np.broadcast_arrays(np.atleast_1d(position_min), np.atleast_1d(position_max))

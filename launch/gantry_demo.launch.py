@@ -1,0 +1,55 @@
+"""The closed loop: the planner streaming to the simulated gantry, the gantry feeding back.
+
+    ros2 launch traj5455_ros gantry_demo.launch.py \
+        [planner_parameters:=FILE] [gantry_parameters:=FILE]
+    ros2 run traj5455_ros send_via_points $(ros2 pkg prefix traj5455_ros)/share/traj5455_ros/config/pick_and_place.yaml
+
+Parameters come from the package's config/planner.yaml and config/gantry.yaml (or the
+files given). The loop is wired here, whatever the files say: the gantry takes the
+planner's joint_names (so the stream's joints always match) and reads the planner's
+stream, and the planner's feedback_topic is the gantry's joint_states.
+"""
+
+import json
+from pathlib import Path
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from traj5455_ros.runtime.node_parameter_file import load_node_parameters
+
+PACKAGE = "traj5455_ros"
+PLANNER, GANTRY = "traj5455_planner", "traj5455_gantry"
+STATES = "joint_states"     # what the gantry publishes
+# the gantry's own (remappable) name for the stream it follows
+GANTRY_COMMAND_TOPIC = "traj5455_planner/joint_trajectory"
+
+
+def _nodes(context):
+    planner_file = LaunchConfiguration("planner_parameters").perform(context)
+    gantry_file = LaunchConfiguration("gantry_parameters").perform(context)
+    joint_names = load_node_parameters(planner_file, PLANNER).get("joint_names", ["x", "y", "z"])
+    planner = Node(package=PACKAGE, executable="planner", name=PLANNER, output="screen",
+                   emulate_tty=True,
+                   parameters=[planner_file, {"feedback_topic": STATES}])
+    gantry = Node(package=PACKAGE, executable="gantry_sim", name=GANTRY, output="screen",
+                  emulate_tty=True, parameters=[gantry_file],
+                  # not as a parameters dict: launch writes that to YAML with names such
+                  # as y unquoted, which rcl's parser reads as booleans; JSON quotes them
+                  ros_arguments=["-p", f"joint_names:={json.dumps(list(joint_names))}"],
+                  remappings=[(GANTRY_COMMAND_TOPIC, f"{PLANNER}/joint_trajectory")])
+    return [planner, gantry]
+
+
+def generate_launch_description() -> LaunchDescription:
+    config = Path(get_package_share_directory(PACKAGE)) / "config"
+    return LaunchDescription([
+        DeclareLaunchArgument("planner_parameters", default_value=str(config / "planner.yaml"),
+                              description=f"Parameter file of the {PLANNER} node"),
+        DeclareLaunchArgument("gantry_parameters", default_value=str(config / "gantry.yaml"),
+                              description=f"Parameter file of the {GANTRY} node"),
+        OpaqueFunction(function=_nodes),
+    ])

@@ -1,0 +1,22 @@
+"""Start the planner node with a parameter file (default: the package's config/planner.yaml).
+
+    ros2 launch traj5455_ros planner.launch.py [parameters:=/path/to/planner.yaml]
+"""
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch_ros.actions import Node
+from launch_ros.substitutions import FindPackageShare
+
+
+def generate_launch_description() -> LaunchDescription:
+    parameters = DeclareLaunchArgument(
+        "parameters",
+        default_value=PathJoinSubstitution(
+            [FindPackageShare("traj5455_ros"), "config", "planner.yaml"]),
+        description="Parameter file of the traj5455_planner node")
+    planner = Node(package="traj5455_ros", executable="planner", name="traj5455_planner",
+                   parameters=[LaunchConfiguration("parameters")], output="screen",
+                   emulate_tty=True)
+    return LaunchDescription([parameters, planner])

@@ -1,0 +1,40 @@
+"""The traj5455 entry: subcommand registration, --version, and no traceback on a bug."""
+
+import importlib
+
+import pytest
+
+import traj5455_ros
+from traj5455_ros import cli as package
+from traj5455_ros.cli import SUBCOMMANDS, TRACEBACK_VARIABLE
+
+
+def test_every_registered_subcommand_has_add_parser_and_run_and_is_listed(cli):
+    run = cli("--help")
+    assert run.code == 0
+    for name in SUBCOMMANDS:
+        module = importlib.import_module(f"traj5455_ros.cli.{name}")
+        assert callable(module.add_parser) and callable(module.run)
+        assert name in run.out
+
+
+def test_version(cli):
+    run = cli("--version")
+    assert run.code == 0 and traj5455_ros.__version__ in run.out
+
+
+def boom(args):
+    raise RuntimeError("unexpected\nstate")
+
+
+def test_a_bug_is_one_line_with_exit_70_unless_the_traceback_is_asked_for(
+        cli, monkeypatch, tmp_path):
+    monkeypatch.setattr(importlib.import_module("traj5455_ros.cli.demo"), "run", boom)
+    monkeypatch.delenv(TRACEBACK_VARIABLE, raising=False)
+    run = cli("demo", "--out", tmp_path)
+    assert run.code == package.EXIT_INTERNAL
+    assert run.err == ("traj5455 demo: error: internal error: RuntimeError: unexpected state "
+                       f"(please report it; set {TRACEBACK_VARIABLE}=1 to see the traceback)\n")
+    monkeypatch.setenv(TRACEBACK_VARIABLE, "1")
+    with pytest.raises(RuntimeError):
+        cli("demo", "--out", tmp_path)

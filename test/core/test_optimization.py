@@ -1,0 +1,363 @@
+"""plan_min_time: within the limits exactly, optimal against a slow independent search,
+analytic gradients equal to finite differences, clear errors for impossible requests."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+from scipy.optimize import minimize
+
+from traj5455_ros.core import (METHODS, BoundaryState, InfeasibleError, Limits, PlanningError,
+                               interpolate, plan_min_time)
+from traj5455_ros.core import optimization
+from traj5455_ros.core.assembly import System
+from traj5455_ros.core.costs import make_cost
+from traj5455_ros.core.optimization import (TRIVIAL_SEGMENT_DURATION, TimingPoint,
+                                            TimingProblem)
+
+PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
+# The guarantee: exact peaks within the limits to this relative precision.
+WITHIN = 1 + 1e-9
+
+
+def peak_ratios(trajectory, limits=PAPER):
+    return trajectory.peaks().as_array() / limits.per_joint(trajectory.num_joints)
+
+
+def boundary_arrays(rng, method, num_joints, size):
+    """(3, J) start and end derivatives the method can impose, uniform in ±size."""
+    spec = METHODS[method]
+    start, end = rng.uniform(-size, size, (2, 3, num_joints))
+    start[spec.start_orders:] = 0.0
+    end[spec.end_orders:] = 0.0
+    return start, end
+
+
+def assert_valid_plan(plan, points, start=np.zeros(3), end=np.zeros(3), limits=PAPER):
+    trajectory = plan.trajectory
+    assert np.all(peak_ratios(trajectory, limits) <= WITHIN)
+    np.testing.assert_allclose(trajectory.evaluate(trajectory.breakpoints), points,
+                               atol=1e-9 * max(1.0, np.abs(points).max()))
+    # the derivatives the method imposes at each end (434's end jerk is free)
+    scale = np.maximum(np.abs([start, end]).max(), 1.0)
+    for time, state, orders in ((0.0, start, trajectory.layout.start_orders),
+                                (trajectory.duration, end, trajectory.layout.end_orders)):
+        expected = np.broadcast_to(np.reshape(state, (3, -1)), (3, trajectory.num_joints))
+        np.testing.assert_allclose(trajectory.state(time)[1:1 + orders], expected[:orders],
+                                   atol=1e-9 * scale)
+    np.testing.assert_allclose(plan.durations, trajectory.durations)
+    assert plan.total_time == pytest.approx(plan.durations.sum(), rel=1e-12)
+
+
+# --- the guarantee, for every method ---------------------------------------------------
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(2, 8),
+       num_joints=st.integers(1, 3), method=st.sampled_from(sorted(METHODS)),
+       moving_ends=st.booleans())
+def test_plans_stay_within_the_limits_and_something_binds(seed, num_points, num_joints, method,
+                                                          moving_ends):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-0.3, 0.3, (num_points, num_joints))
+    start, end = boundary_arrays(rng, method, num_joints, 0.02 if moving_ends else 0.0)
+    try:
+        plan = plan_min_time(points, PAPER, method, BoundaryState(*start), BoundaryState(*end))
+    except InfeasibleError:
+        # only an imposed moving state can make a timing impossible
+        assert moving_ends
+        return
+    assert_valid_plan(plan, points, start, end)
+    # minimum time: a limit binds somewhere, else every duration could shrink
+    assert peak_ratios(plan.trajectory).max() >= 1 - 1e-6
+    assert plan.status in ("optimal", "not_converged")
+    assert plan.method == method and plan.cost == "time"
+    assert plan.objective == pytest.approx(plan.total_time)
+    assert plan.iterations >= 1 and plan.compute_seconds > 0
+
+
+# --- optimality against an independent, slow search -----------------------------------
+
+def multistart_reference(points, method, start, end, rng, restarts=8):
+    """Best Σh over random restarts of SLSQP on finite-difference gradients, with the
+    constraints written from the public interpolate() + piece_peaks only."""
+    limits = PAPER.per_joint(points.shape[1])
+    states = BoundaryState(*start), BoundaryState(*end)
+
+    def ratios(z):
+        trajectory = interpolate(points, np.exp(z), method, *states)
+        return (trajectory.piece_peaks[0] / limits[:, None, :]).ravel()
+
+    best = np.inf
+    for _ in range(restarts):
+        z0 = np.log(rng.uniform(0.3, 10.0, len(points) - 1))
+        found = minimize(lambda z: np.exp(z).sum(), z0, method="SLSQP",
+                         constraints={"type": "ineq", "fun": lambda z: 1 - ratios(z)},
+                         options={"maxiter": 400, "ftol": 1e-10})
+        if ratios(found.x).max() <= WITHIN:
+            best = min(best, float(np.exp(found.x).sum()))
+    return best
+
+
+@pytest.mark.parametrize("seed, num_points, num_joints, method, boundary", [
+    (1, 4, 1, "5455", 0.0),
+    (2, 5, 2, "5455", 0.0),
+    (3, 6, 3, "5455", 0.0),
+    (4, 5, 2, "5455", 0.03),
+    (5, 6, 2, "5555", 0.0),
+    (6, 5, 3, "545", 0.02),
+    (7, 6, 1, "434", 0.03),
+    (8, 4, 2, "bspl5j", 0.03),
+])
+def test_plan_is_as_fast_as_a_multistart_search(seed, num_points, num_joints, method, boundary):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-0.3, 0.3, (num_points, num_joints))
+    start, end = boundary_arrays(rng, method, num_joints, boundary)
+    plan = plan_min_time(points, PAPER, method, BoundaryState(*start), BoundaryState(*end))
+    reference = multistart_reference(points, method, start, end, rng)
+    assert np.isfinite(reference)
+    assert plan.total_time <= reference * 1.005
+
+
+# --- analytic gradients ----------------------------------------------------------------
+
+def central_differences(function, z, step=1e-6):
+    columns = []
+    for k in range(len(z)):
+        shift = np.zeros_like(z)
+        shift[k] = step
+        columns.append((function(z + shift) - function(z - shift)) / (2 * step))
+    return np.stack(columns, axis=-1)
+
+
+@pytest.mark.parametrize("method, cost, free_cycle_state", [
+    (method, cost, False) for method in sorted(METHODS)
+    for cost in ("time", "time_jerk", "time_energy")] + [
+    # a free cycle state (start = end) needs a method imposing the jerk at both ends
+    (method, "time", True) for method in ("5455", "5555", "bspl5j")])
+def test_constraint_and_objective_gradients_match_finite_differences(method, cost,
+                                                                      free_cycle_state):
+    rng = np.random.default_rng(sorted(METHODS).index(method) + 10 * free_cycle_state)
+    spec = METHODS[method]
+    num_points, num_joints = 6, 2
+    start, end = boundary_arrays(rng, method, num_joints, 0.3)
+    problem = TimingProblem(spec, rng.uniform(-1, 1, (num_points, num_joints)),
+                            PAPER.per_joint(num_joints), start, end, make_cost(cost, {}),
+                            free_cycle_state=free_cycle_state)
+    z = np.log(rng.uniform(0.5, 2.0, num_points - 1))
+    if free_cycle_state:
+        z = np.concatenate([z, rng.uniform(-0.5, 0.5, 3 * num_joints)])
+    point = problem.point(z)
+    everything = np.arange(problem.num_constraints)
+    jacobian = problem.constraint_jacobian(point, everything)
+    gradient = problem.objective_gradient(point, everything)
+    numeric_jacobian = central_differences(lambda y: problem.point(y).ratios.ravel(), z)
+    numeric_gradient = central_differences(lambda y: np.array(problem.point(y).objective), z)
+    assert np.abs(jacobian - numeric_jacobian).max() <= 1e-6 * np.abs(numeric_jacobian).max()
+    assert np.abs(gradient - numeric_gradient).max() <= 1e-6 * np.abs(numeric_gradient).max()
+    # a subset of constraints gives the same rows
+    subset = rng.choice(everything, 7, replace=False)
+    np.testing.assert_allclose(problem.constraint_jacobian(problem.point(z), subset),
+                               jacobian[subset], rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("num_points", [2, 3, 7])
+def test_adjoint_gradients_contract_the_forward_sensitivity(method, num_points):
+    rng = np.random.default_rng(num_points)
+    spec = METHODS[method]
+    start, end = boundary_arrays(rng, method, 2, 1.0)
+    layout = spec.layout(num_points - 1)
+    system = System(layout, rng.uniform(0.3, 2.0, num_points - 1))
+    coefficients = system.solve(rng.normal(size=(num_points, 2)), start, end)
+    cotangents = rng.normal(size=(5, layout.num_pieces, 6))
+    joints = rng.integers(0, 2, 5)
+    forward = system.duration_sensitivity(coefficients, start, end)   # (P, W, S, J)
+    expected = np.einsum("cpi,pisc->cs", cotangents, forward[..., joints])
+    np.testing.assert_allclose(
+        system.duration_gradients(coefficients, start, end, cotangents, joints), expected,
+        rtol=1e-10, atol=1e-12 * np.abs(expected).max())
+
+
+# --- costs -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("cost, option, order", [("time_jerk", "jerk_weight", 3),
+                                                 ("time_energy", "energy_weight", 2)])
+def test_integral_costs_trade_time_for_smoothness(cost, option, order):
+    points = np.array([[0.0, 0.0], [0.05, 0.02], [0.1, -0.03], [0.02, 0.04], [0.0, 0.0]])
+    fastest = plan_min_time(points, PAPER)
+    smooth = plan_min_time(points, PAPER, cost=cost, time_weight=1.0, **{option: 10.0})
+    assert_valid_plan(smooth, points)
+    assert smooth.cost == cost
+
+    def integral(plan):   # independent: adaptive quadrature of the PPoly derivative
+        derivative = plan.trajectory.as_ppoly().derivative(order)
+        knots = plan.trajectory.knots
+        return sum(quad(lambda t: float(np.sum(derivative(t) ** 2)), a, b, epsabs=1e-13)[0]
+                   for a, b in zip(knots[:-1], knots[1:]))
+
+    assert smooth.total_time > fastest.total_time
+    assert integral(smooth) < integral(fastest)
+    assert smooth.objective == pytest.approx(smooth.total_time + 10.0 * integral(smooth),
+                                             rel=1e-8)
+
+
+def test_a_heavier_jerk_weight_gives_a_slower_smoother_plan():
+    points = np.array([0.0, 0.05, -0.02, 0.04])
+    light = plan_min_time(points, PAPER, cost="time_jerk", jerk_weight=0.1)
+    heavy = plan_min_time(points, PAPER, cost="time_jerk", jerk_weight=100.0)
+    assert heavy.total_time > light.total_time
+    assert heavy.trajectory.peaks().jerk[0] < light.trajectory.peaks().jerk[0]
+
+
+# --- short sequences, repeated points, reversals, no motion ----------------------------
+
+@pytest.mark.parametrize("points", [
+    [[0.0, 0.0], [0.3, -0.1]],                                  # N = 2: split layout
+    [[0.0, 0.0], [0.3, -0.1], [0.1, 0.2]],                      # N = 3: split layout
+    [[0.0, 0.0], [0.2, 0.1], [0.2, 0.1], [0.4, 0.0]],           # a repeated via point
+    [[0.0], [0.2], [0.2], [0.2], [0.0]],                        # three in a row, then back
+    [[0.0], [0.3], [0.0], [0.3], [0.0]],                        # reversals
+    [[0.0, 1.0], [0.3, 1.0], [0.1, 1.0], [0.5, 1.0]],           # a joint that never moves
+    [[0.0], [1e-9], [2e-9]],                                    # tiny moves
+], ids=["N2", "N3", "repeated", "repeated-thrice", "reversals", "still-joint", "tiny"])
+@pytest.mark.parametrize("method", ["5455", "5555", "434"])
+def test_awkward_via_points_plan_within_the_limits(points, method):
+    points = np.array(points)
+    plan = plan_min_time(points, PAPER, method)
+    assert_valid_plan(plan, points)
+    assert np.all(plan.durations > 0)
+    assert peak_ratios(plan.trajectory).max() >= 1 - 1e-6
+
+
+@pytest.mark.parametrize("start", [BoundaryState(), BoundaryState(0.01, 0.02, -0.05)])
+def test_5455_on_two_and_three_points_meets_a_moving_boundary_state(start):
+    for points in ([0.0, 0.2], [0.0, 0.2, 0.1]):
+        plan = plan_min_time(points, PAPER, "5455", start=start, end=BoundaryState(0.0, 0.01))
+        assert_valid_plan(plan, np.array(points)[:, None],
+                          [start.velocity, start.acceleration, start.jerk], [0.0, 0.01, 0.0])
+
+
+def test_no_motion_is_a_trivial_plan_of_short_segments():
+    points = np.full((4, 2), 0.3)
+    plan = plan_min_time(points, PAPER)
+    assert plan.status == "trivial" and plan.iterations == 0
+    np.testing.assert_array_equal(plan.durations, np.full(3, TRIVIAL_SEGMENT_DURATION))
+    np.testing.assert_allclose(plan.trajectory.evaluate(np.linspace(0, plan.total_time, 7)),
+                               0.3, atol=1e-15)
+
+
+def test_no_displacement_with_a_moving_start_still_plans():
+    # the boundary state alone sets the time scale: the joint must turn around and return
+    plan = plan_min_time([0.0, 0.0, 0.0], PAPER, start=BoundaryState(velocity=0.05))
+    assert_valid_plan(plan, np.zeros((3, 1)), [0.05, 0, 0])
+
+
+def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeypatch):
+    rng = np.random.default_rng(11)
+    points = rng.uniform(-0.5, 0.5, (60, 2))
+    problem = TimingProblem(METHODS["5455"], points, PAPER.per_joint(2), np.zeros((3, 2)),
+                            np.zeros((3, 2)), make_cost("time", {}))
+    assert optimization._ConstraintSlots(problem).ids is not None     # the subset is in use
+    subset = plan_min_time(points, PAPER)
+    monkeypatch.setattr(optimization, "_MIN_SLOTS", 10**6)            # every constraint
+    full = plan_min_time(points, PAPER)
+    assert_valid_plan(subset, points)
+    assert subset.total_time == pytest.approx(full.total_time, rel=1e-4)
+
+
+def test_a_slightly_infeasible_optimizer_result_is_scaled_back_inside(monkeypatch):
+    # Fake an optimizer that returns its start squeezed by 1e-6: the planner must not
+    # pass that on, but step back inside in closed form (rest) or by search (moving ends).
+    real = optimization.minimize
+
+    def squeezing(fun, x0, **options):
+        result = real(fun, x0, **options)
+        result.x = result.x - 1e-6
+        return result
+
+    monkeypatch.setattr(optimization, "minimize", squeezing)
+    points = np.array([0.0, 0.1, -0.05, 0.08])
+    for start in (BoundaryState(), BoundaryState(0.01, 0.01, 0.01)):
+        plan = plan_min_time(points, PAPER, start=start)
+        assert peak_ratios(plan.trajectory).max() <= WITHIN
+
+
+# --- infeasible and bad input ----------------------------------------------------------
+
+@pytest.mark.parametrize("start, end, message", [
+    (BoundaryState(velocity=[0.0, 0.5]), BoundaryState(),
+     "start.velocity: joint 1 is 0.5, above its velocity limit 0.225"),
+    (BoundaryState(acceleration=[-3.0, 0.0]), BoundaryState(),
+     "start.acceleration: joint 0 is -3, above its acceleration limit 2.4"),
+    (BoundaryState(jerk=[0.0, 2.5]), BoundaryState(),
+     "start.jerk: joint 1 is 2.5, above its jerk limit 2.4"),
+    (BoundaryState(), BoundaryState(velocity=[-0.3, 0.0]),
+     "end.velocity: joint 0 is -0.3, above its velocity limit 0.225"),
+    (BoundaryState(), BoundaryState(jerk=[0.0, -2.41]),
+     "end.jerk: joint 1 is -2.41, above its jerk limit 2.4"),
+    # 0.2 + 1.2² / (2·2.4) = 0.5 > 0.225 whatever the jerk does
+    (BoundaryState(velocity=[0.2, 0.0], acceleration=[1.2, 0.0]), BoundaryState(),
+     "start: joint 0's velocity 0.2 and acceleration 1.2 overshoot its velocity limit"),
+    # arriving decelerating means it was faster just before
+    (BoundaryState(), BoundaryState(velocity=[0.0, 0.1], acceleration=[0.0, -1.5]),
+     "end: joint 1's velocity 0.1 and acceleration -1.5 overshoot its velocity limit"),
+    (BoundaryState(acceleration=[2.4, 0.0], jerk=[0.5, 0.0]), BoundaryState(),
+     "start.jerk: joint 0's acceleration is at its limit 2.4 and its jerk pushes it past"),
+    (BoundaryState(velocity=[0.0, 0.225], jerk=[0.0, 1.0]), BoundaryState(),
+     "start.jerk: joint 1's velocity is at its limit 0.225 and its jerk pushes it past"),
+    # at the end time runs backwards: arriving on the limit, the velocity was above it
+    # just before if the jerk is positive (with zero acceleration)
+    (BoundaryState(), BoundaryState(velocity=[0.0, 0.225], jerk=[0.0, 0.1]),
+     "end.jerk: joint 1's velocity is at its limit 0.225 and its jerk pushes it past"),
+    (BoundaryState(), BoundaryState(acceleration=[-2.4, 0.0], jerk=[0.1, 0.0]),
+     "end.jerk: joint 0's acceleration is at its limit 2.4"),
+])
+def test_impossible_boundary_states_are_named(start, end, message):
+    with pytest.raises(InfeasibleError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        plan_min_time([[0.0, 0.0], [0.1, 0.1], [0.2, 0.0]], PAPER, start=start, end=end)
+
+
+def test_a_boundary_state_no_timing_can_meet_is_infeasible_with_a_named_joint():
+    # Within every plain bound, but a large jerk at the start of a short move: the
+    # polynomials either overshoot the velocity (long) or the jerk (short).
+    with pytest.raises(InfeasibleError, match=r"no timing keeps joint 0's \w+ within"):
+        plan_min_time([0.0, -0.01], PAPER, start=BoundaryState(0.1, 0.5, 2.0))
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (dict(cost="fastest"), "cost: unknown cost 'fastest'"),
+    (dict(cost="time", jerk_weight=1.0), "cost_options: 'jerk_weight' is not an option of "
+                                         "cost 'time'"),
+    (dict(cost="time_jerk", energy_weight=1.0), "cost_options: 'energy_weight' is not an "
+                                                "option of cost 'time_jerk'"),
+    (dict(cost="time_energy", jerk_weight=1.0), "cost_options: 'jerk_weight'"),
+    (dict(cost="time_jerk", jerk_weight=-1.0), "cost_options.jerk_weight: must be one number"),
+    (dict(cost="time_jerk", jerk_weight=[1.0, 2.0]), "cost_options.jerk_weight: must be one"),
+    (dict(cost="time_jerk", time_weight=0.0), "cost_options.time_weight: must be positive"),
+    (dict(cost="time_energy", energy_weight=float("nan")), "cost_options.energy_weight: must "
+                                                           "be finite"),
+    (dict(limits=(0.2, 2.0, 2.0)), "limits: must be a Limits, got tuple"),
+    (dict(limits=Limits(0.2, -1.0, 2.0)), "limits.acceleration: must be positive"),
+    (dict(limits=Limits(0.2, [1.0, 2.0, 3.0], 2.0)), "limits.acceleration: need one value or 2"),
+    (dict(method="quintic"), "method: unknown method 'quintic'"),
+    (dict(method="434", start=BoundaryState(jerk=0.1)), "start.jerk: method '434' cannot "
+                                                         "impose it"),
+    (dict(positions=[[0.0, 0.0]]), "positions: need at least 2 via points"),
+    (dict(positions=[[0.0, float("nan")], [1.0, 1.0]]), "positions: must be finite"),
+    (dict(start=(0.0, 0.0, 0.0)), "start: must be a BoundaryState"),
+])
+def test_bad_requests_are_planning_errors_naming_the_field(arguments, message):
+    request = dict(positions=[[0.0, 0.0], [0.1, 0.2], [0.3, 0.1]], limits=PAPER)
+    request.update(arguments)
+    with pytest.raises(PlanningError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        plan_min_time(**request)
+
+
+def test_timing_point_survives_an_unsolvable_timing():
+    # SLSQP may try absurd steps; such a point must read as far outside the limits
+    problem = TimingProblem(METHODS["5455"], np.array([[0.0], [1.0], [0.0], [1.0]]),
+                            PAPER.per_joint(1), np.zeros((3, 1)), np.zeros((3, 1)),
+                            make_cost("time", {}))
+    point = TimingPoint(problem, np.array([1e-300, 1.0, 1e300]))
+    assert not point.feasible and np.isfinite(point.max_ratio)

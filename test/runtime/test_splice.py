@@ -1,0 +1,189 @@
+"""Splicing: where a new motion starts, how the request joins it, and C3 continuity.
+
+Continuity is checked against the running trajectory itself: the new motion's position,
+velocity, acceleration and jerk at its start equal the running plan's at the splice.
+"""
+
+import numpy as np
+import pytest
+
+from traj5455_ros.core import BoundaryState, Limits, interpolate
+from traj5455_ros.core.errors import PlanningError
+from traj5455_ros.core.optimization import plan_min_time
+from traj5455_ros.runtime.job import DIRECT, VIA_STOP, run_job
+from traj5455_ros.runtime.parameters import PlannerParameters
+from traj5455_ros.runtime.request import Request
+from traj5455_ros.runtime.splice import (LAST_COMMAND, MEASURED, REQUEST, RUNNING_PLAN,
+                                         SpliceLead, StartState, join, planning_job,
+                                         start_state)
+from traj5455_ros.runtime.timeline import Segment, Timeline
+
+PARAMETERS = PlannerParameters.from_values({"worker": "thread"})
+LIMITS = PARAMETERS.limit_table
+PATH = np.array([[0.0, 0.0, 0.0], [0.1, 0.05, 0.1], [0.25, 0.15, 0.2], [0.45, 0.27, 0.2],
+                 [0.7, 0.42, 0.0]])
+
+
+@pytest.fixture(scope="module")
+def running():
+    return plan_min_time(PATH, PARAMETERS.limits).trajectory
+
+
+def request(positions, times=None, start=None):
+    return Request(np.asarray(positions, dtype=float), times, start, BoundaryState())
+
+
+def moving_timeline(trajectory, start=0.0):
+    timeline = Timeline(3)
+    timeline.splice(start, [Segment(trajectory, start, 1)])
+    return timeline
+
+
+def test_during_a_motion_the_start_is_the_running_plan_a_lead_ahead(running):
+    timeline = moving_timeline(running)
+    start = start_state(timeline, np.zeros(3), request(PATH[2:]), now=1.0, lead=0.2)
+    assert start.source == RUNNING_PLAN and start.time == pytest.approx(1.2)
+    assert np.allclose(start.state, running.state(1.2), atol=1e-12)
+    assert np.any(start.state[3] != 0)      # a jerk to impose
+
+
+def test_idle_sources_measured_then_last_command_then_the_request(running):
+    timeline = moving_timeline(running)
+    end = running.duration
+    timeline.advance(end + 1)
+    user_start = BoundaryState([0.1, 0, 0], [0.2, 0, 0])
+    measured = start_state(timeline, np.array([0.7, 0.4, 0.01]), request(PATH, start=user_start),
+                           now=end + 1, lead=0.2)
+    assert measured.source == MEASURED and measured.time == end + 1
+    assert np.allclose(measured.state, [[0.7, 0.4, 0.01], [0.1, 0, 0], [0.2, 0, 0], [0, 0, 0]])
+    commanded = start_state(timeline, None, request(PATH), now=end + 1, lead=0.2)
+    assert commanded.source == LAST_COMMAND
+    assert np.allclose(commanded.position, PATH[-1], atol=1e-12)
+    fresh = start_state(Timeline(3), None, request(PATH), now=0.0, lead=0.2)
+    assert fresh.source == REQUEST and np.array_equal(fresh.position, PATH[0])
+
+
+def rest_start(position, source=MEASURED):
+    state = np.zeros((4, 3))
+    state[0] = position
+    return StartState(0.0, state, source)
+
+
+# (request positions, times, start position, expected via points, expected durations)
+JOINS = [
+    # minimum time, first point within the tolerance: replaced by the start
+    ([[0, 0, 0.0005], [1, 1, 1]], None, [0, 0, 0], [[0, 0, 0], [1, 1, 1]], None),
+    # minimum time, first point far: the start is prepended
+    ([[0.5, 0, 0], [1, 1, 1]], None, [0, 0, 0], [[0, 0, 0], [0.5, 0, 0], [1, 1, 1]], None),
+    # a single far point: go there
+    ([[1, 1, 1]], None, [0, 0, 0], [[0, 0, 0], [1, 1, 1]], None),
+    # user timing from 0 with the first point near: replaced, durations from the times
+    ([[0, 0, 0], [1, 1, 1], [2, 2, 2]], [0.0, 1.0, 3.0], [0, 0, 0.0002],
+     [[0, 0, 0.0002], [1, 1, 1], [2, 2, 2]], [1.0, 2.0]),
+    # user timing with a positive first time: that is the time to reach the first point
+    ([[1, 1, 1], [2, 2, 2]], [0.5, 1.5], [0, 0, 0], [[0, 0, 0], [1, 1, 1], [2, 2, 2]],
+     [0.5, 1.0]),
+]
+
+
+@pytest.mark.parametrize("positions, times, origin, via_points, durations", JOINS)
+def test_join_rules(positions, times, origin, via_points, durations):
+    times = None if times is None else np.array(times)
+    joined, joined_durations = join(request(positions, times), rest_start(origin), 0.001)
+    assert np.allclose(joined, via_points)
+    if durations is None:
+        assert joined_durations is None
+    else:
+        assert np.allclose(joined_durations, durations)
+
+
+@pytest.mark.parametrize("positions, times, words", [
+    ([[0, 0, 0.0005]], None, ["points", "nothing to move"]),
+    ([[0.5, 0, 0], [1, 1, 1]], [0.0, 1.0], ["points[0].time_from_start", "positive"]),
+])
+def test_join_refuses_what_it_cannot_mean(positions, times, words):
+    times = None if times is None else np.array(times)
+    with pytest.raises(PlanningError) as raised:
+        join(request(positions, times), rest_start([0, 0, 0]), 0.001)
+    for word in words:
+        assert word in str(raised.value)
+
+
+def test_lead_covers_the_slowest_recent_plan_and_doubles_per_attempt():
+    lead = SpliceLead(0.01)
+    assert lead.lead() == pytest.approx(2 * 0.05 + 0.01)    # assumed before any plan
+    for seconds in (0.001, 0.002):
+        lead.record(seconds)
+    assert lead.lead() == pytest.approx(0.02)               # floor: two periods
+    lead.record(0.3)
+    assert lead.lead() == pytest.approx(0.61)
+    assert lead.lead(attempt=2) == pytest.approx(4 * 0.61)
+
+
+def check_spliced(result, running, splice_time):
+    """The motion continues the running plan C3, stays within limits, ends at rest."""
+    assert result.error is None, result.error
+    pieces = [trajectory for _, trajectory in result.motion.pieces]
+    assert np.allclose(pieces[0].state(0.0), running.state(splice_time), rtol=0, atol=1e-9)
+    for before, after in zip(pieces, pieces[1:]):
+        assert np.allclose(before.state(before.duration), after.state(0.0), atol=1e-9)
+    for trajectory in pieces:
+        assert np.all(trajectory.peaks().as_array() <= LIMITS * (1 + 1e-9))
+    assert np.allclose(pieces[-1].state(pieces[-1].duration)[1:], 0, atol=1e-9)
+
+
+@pytest.mark.parametrize("fraction, targets", [
+    (0.3, [[0.5, 0.5, 0.3], [0.9, 0.6, 0.0]]),
+    (0.6, [[0.2, 0.1, 0.0]]),
+    (0.45, [[0.8, 0.3, 0.25], [0.6, 0.1, 0.1], [0.9, 0.2, 0.0]]),
+])
+def test_a_spliced_plan_continues_position_velocity_acceleration_and_jerk(running, fraction,
+                                                                          targets):
+    splice_time = fraction * running.duration
+    start = StartState(splice_time, running.state(splice_time), RUNNING_PLAN)
+    result = run_job(planning_job(7, request(targets), start, PARAMETERS))
+    check_spliced(result, running, splice_time)
+
+
+def test_a_splice_without_a_direct_timing_goes_via_a_stop():
+    # found by a random scan: from this moving state no timing reaches these via points
+    # within the limits (a random search over timings finds none either)
+    running = plan_min_time(np.array([
+        [-0.06, 0.094, -0.122], [-0.03, 0.163, -0.216], [-0.164, 0.095, -0.169],
+        [-0.145, -0.01, -0.189], [-0.094, -0.033, -0.149], [0.046, 0.022, -0.182],
+        [-0.048, -0.024, -0.178], [0.069, 0.059, -0.233]]), PARAMETERS.limits).trajectory
+    splice_time = 0.5 * running.duration
+    state = running.state(splice_time)
+    targets = state[0] + np.cumsum([[-0.028, 0.005, 0.028], [0.109, -0.019, 0.118],
+                                    [0.034, 0.099, -0.001], [0.058, -0.048, 0.007]], axis=0)
+    start = StartState(splice_time, state, RUNNING_PLAN)
+    job = planning_job(8, request(targets), start, PARAMETERS)
+    with pytest.raises(PlanningError):
+        plan_min_time(job.positions, PARAMETERS.limits, start=job.start)
+    result = run_job(job)
+    assert result.motion.splice == VIA_STOP
+    assert [kind for kind, _ in result.motion.pieces] == ["stop", "motion"]
+    check_spliced(result, running, splice_time)
+
+
+def test_a_moving_end_state_gets_a_stop_appended():
+    end = BoundaryState([0.1, 0.0, 0.0], [0.0, 0.0, 0.0])
+    job = planning_job(9, Request(PATH, None, None, end), rest_start(PATH[0]), PARAMETERS)
+    result = run_job(job)
+    kinds = [kind for kind, _ in result.motion.pieces]
+    assert kinds == ["motion", "stop"] and result.motion.splice == DIRECT
+    motion, stop = (trajectory for _, trajectory in result.motion.pieces)
+    assert np.allclose(motion.state(motion.duration)[1], [0.1, 0, 0], atol=1e-9)
+    assert np.allclose(motion.state(motion.duration), stop.state(0.0), atol=1e-9)
+
+
+def test_a_user_timing_beyond_the_limits_is_rejected_naming_joint_and_quantity():
+    too_fast = request(PATH[:3], np.array([0.0, 0.1, 0.2]))
+    result = run_job(planning_job(10, too_fast, rest_start(PATH[0]), PARAMETERS))
+    assert result.motion is None
+    assert "time_from_start" in result.error and "max_" in result.error
+    slow = request(PATH[:3], np.array([0.0, 4.0, 8.0]))
+    result = run_job(planning_job(11, slow, rest_start(PATH[0]), PARAMETERS))
+    reference = interpolate(PATH[:3], [4.0, 4.0])
+    assert np.allclose(result.motion.pieces[0][1].evaluate([1.0, 5.0]),
+                       reference.evaluate([1.0, 5.0]))

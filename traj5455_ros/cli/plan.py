@@ -1,0 +1,173 @@
+"""``traj5455 plan``: the minimum-time trajectory of one case, summarized, exported, drawn."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass, field
+
+from traj5455_ros.core import Trajectory, check_limits, plan_min_time, plan_repetitive
+from traj5455_ros.core.costs import COSTS
+from traj5455_ros.core.methods import METHODS
+from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
+
+from .arguments import add_case_argument, positive_number
+from .errors import CliError
+from .output import QUANTITY_NAMES, format_table, quantity_unit, write_json, write_samples_csv
+from .plotting import plot_trajectory, require_matplotlib
+
+DEFAULT_METHOD = "5455"
+DEFAULT_RATE = 1000.0
+
+DESCRIPTION = """\
+Plan the minimum-time trajectory of a case within its velocity, acceleration and jerk
+limits, and print the total time, the segment durations and each joint's peaks against
+its limits. A repetitive case (speed_up, cycle, slow_down) is planned with the paper's
+three-phase procedure.
+
+exit status: 0 planned, 1 infeasible (no timing satisfies the limits; the reason is
+printed), 2 bad input (one line naming the field and the problem)."""
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "plan", help="plan one case and summarize it", description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_case_argument(parser, "via points or a repetitive task")
+    parser.add_argument("--method", choices=tuple(METHODS),
+                        help="interpolation method (default: the case's `method`, else "
+                        f"{DEFAULT_METHOD})")
+    parser.add_argument("--cost", choices=COSTS, default="time",
+                        help="what to minimize: time, time plus ∫jerk² (time_jerk) or "
+                        "plus ∫acceleration² (time_energy), weights 1 (default: time; "
+                        "repetitive cases: time only)")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object instead of the summary: method, cost, "
+                        "total_time, durations, peaks {velocity, acceleration, jerk} (one "
+                        "value per joint), limits, compute_seconds, iterations, status, "
+                        "joint_names (and phases, for a repetitive case)")
+    parser.add_argument("--csv", metavar="FILE",
+                        help="write samples: t, then position.J, velocity.J, "
+                        "acceleration.J, jerk.J for every joint J")
+    parser.add_argument("--rate", metavar="HZ", type=positive_number, default=DEFAULT_RATE,
+                        help=f"sample rate of --csv (default: {DEFAULT_RATE:g} Hz)")
+    parser.add_argument("--plot", metavar="FILE",
+                        help="write a PNG of position, velocity, acceleration and jerk with "
+                        "the limits (needs the `plot` extra: matplotlib)")
+    parser.set_defaults(run=run)
+
+
+@dataclass
+class PlannedCase:
+    """What every output of ``plan`` needs, for a via-point or a repetitive case."""
+
+    trajectory: Trajectory
+    method: str
+    cost: str
+    compute_seconds: float
+    iterations: int
+    status: str
+    # name, via_points, total_time, durations, repetitions of each phase of a repetitive case
+    phases: list[dict] = field(default_factory=list)
+
+
+def plan_case(case: Case | RepetitiveCase, method: str, cost: str) -> PlannedCase:
+    if isinstance(case, Case):
+        plan = plan_min_time(case.positions, case.limits, method, case.start, case.end,
+                             cost=cost)
+        return PlannedCase(plan.trajectory, plan.method, plan.cost, plan.compute_seconds,
+                           plan.iterations, plan.status)
+    if cost != "time":
+        raise CliError(f"--cost: a repetitive case is planned for minimum time only, "
+                       f"got {cost!r}")
+    task = plan_repetitive(case.speed_up, case.cycle, case.slow_down, case.repetitions,
+                           case.limits, method)
+    runs = {"speed_up": 1, "cycle": case.repetitions, "slow_down": 1}
+    phases = [dict(name=name, via_points=len(getattr(case, name)),
+                   total_time=getattr(task, name).total_time,
+                   durations=getattr(task, name).durations, repetitions=count)
+              for name, count in runs.items()]
+    plans = (task.speed_up, task.cycle, task.slow_down)
+    statuses = sorted({plan.status for plan in plans})
+    return PlannedCase(task.trajectory, task.cycle.method, "time", task.compute_seconds,
+                       sum(plan.iterations for plan in plans), ",".join(statuses), phases)
+
+
+def _peak_cells(peak: float, limit: float) -> str:
+    return f"{peak:.4g} / {limit:.4g} ({peak / limit:.0%})"
+
+
+def summary(case: Case | RepetitiveCase, planned: PlannedCase) -> str:
+    trajectory = planned.trajectory
+    limits = case.limits.per_joint(len(case.joint_names))
+    peaks = trajectory.peaks().as_array()
+    lines = [f"{case.name}: {len(trajectory.breakpoints)} via points, "
+             f"{len(case.joint_names)} joints ({', '.join(case.joint_names)}); "
+             f"method {planned.method}, cost {planned.cost}",
+             f"total time: {trajectory.duration:.4f} s (planned in "
+             f"{planned.compute_seconds * 1e3:.1f} ms, {planned.iterations} iterations, "
+             f"{planned.status})"]
+    for phase in planned.phases:
+        runs = phase["repetitions"]
+        repeated = f" x {runs} = {phase['total_time'] * runs:.4f} s" if runs > 1 else ""
+        lines.append(f"{phase['name']}: {phase['via_points']} via points, "
+                     f"{phase['total_time']:.4f} s{repeated}; durations [s]: "
+                     + " ".join(f"{duration:.4f}" for duration in phase["durations"]))
+    if not planned.phases:
+        lines.append("segment durations [s]: "
+                     + " ".join(f"{duration:.4f}" for duration in trajectory.durations))
+    header = ["joint"] + [f"{name} [{quantity_unit(case.units, order)}] peak / limit"
+                          for order, name in enumerate(QUANTITY_NAMES[1:], start=1)]
+    rows = [[name] + [_peak_cells(peaks[order, joint], limits[order, joint])
+                      for order in range(3)]
+            for joint, name in enumerate(case.joint_names)]
+    return "\n".join(lines) + "\n" + format_table(header, rows)
+
+
+def document(case: Case | RepetitiveCase, planned: PlannedCase) -> dict:
+    trajectory = planned.trajectory
+    peaks = trajectory.peaks()
+    limits = case.limits.per_joint(len(case.joint_names))
+    result = {
+        "case": case.name,
+        "joint_names": list(case.joint_names),
+        "method": planned.method,
+        "cost": planned.cost,
+        "total_time": trajectory.duration,
+        "durations": trajectory.durations,
+        "peaks": {name: getattr(peaks, name) for name in QUANTITY_NAMES[1:]},
+        "limits": {name: limits[order] for order, name in enumerate(QUANTITY_NAMES[1:])},
+        "peak_ratio": float(check_limits(trajectory, case.limits).max()),
+        "compute_seconds": planned.compute_seconds,
+        "iterations": planned.iterations,
+        "status": planned.status,
+    }
+    if planned.phases:
+        result["phases"] = planned.phases
+    return result
+
+
+def run(args: argparse.Namespace) -> int:
+    case = load_case_file(args.case)
+    if args.plot:
+        require_matplotlib()        # before planning: a missing extra fails at once
+    planned = plan_case(case, args.method or case.method or DEFAULT_METHOD, args.cost)
+    notes = []
+    if args.csv:
+        rows = write_samples_csv(args.csv, planned.trajectory, case.joint_names, args.rate)
+        notes.append(f"wrote {rows} samples at {args.rate:g} Hz to {args.csv}")
+    if args.plot:
+        limits = case.limits.per_joint(len(case.joint_names))
+        plot_trajectory(args.plot, planned.trajectory, case.joint_names, limits,
+                        f"{case.name}: {planned.method}, {planned.trajectory.duration:.3f} s",
+                        case.units)
+        notes.append(f"wrote {args.plot}")
+    if args.json:
+        write_json(document(case, planned), sys.stdout)
+        for note in notes:              # stdout holds the JSON object alone
+            print(note, file=sys.stderr)
+    else:
+        print(summary(case, planned))
+        for note in notes:
+            print(note)
+    return 0

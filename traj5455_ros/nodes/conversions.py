@@ -1,0 +1,134 @@
+"""Messages ↔ the runtime's plain data, and parameter specs ↔ ROS parameter declarations.
+
+Shared by the nodes; the only knowledge of message fields outside the node classes.
+Clock times: the runtime counts seconds from an epoch (the node's start), which keeps
+float precision at the nanosecond level that seconds since 1970 would lose.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Sequence
+
+from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from ..runtime.outcome import Level, OutcomeEvent
+from ..runtime.parameters import ParameterSpec
+from ..runtime.request import PointData, RequestData
+from ..runtime.stream import Setpoints
+
+NANOSECONDS = 1_000_000_000
+
+_LEVELS = {Level.OK: DiagnosticStatus.OK, Level.WARN: DiagnosticStatus.WARN,
+           Level.ERROR: DiagnosticStatus.ERROR}
+
+_TYPES = {"string": Parameter.Type.STRING, "string[]": Parameter.Type.STRING_ARRAY,
+          "double": Parameter.Type.DOUBLE, "double[]": Parameter.Type.DOUBLE_ARRAY,
+          "integer": Parameter.Type.INTEGER}
+
+
+class ClockEpoch:
+    """Converts ROS clock nanoseconds to runtime seconds from ``epoch_ns`` and back."""
+
+    def __init__(self, epoch_ns: int):
+        self.epoch_ns = epoch_ns
+
+    def seconds(self, nanoseconds: int) -> float:
+        return (nanoseconds - self.epoch_ns) / NANOSECONDS
+
+    def time_msg(self, seconds: float) -> Time:
+        sec, nanosec = divmod(self.epoch_ns + round(seconds * NANOSECONDS), NANOSECONDS)
+        return Time(sec=sec, nanosec=nanosec)
+
+
+def duration_msg(seconds: float) -> Duration:
+    sec, nanosec = divmod(round(seconds * NANOSECONDS), NANOSECONDS)
+    return Duration(sec=sec, nanosec=nanosec)
+
+
+def duration_seconds(duration: Duration) -> float:
+    return duration.sec + duration.nanosec / NANOSECONDS
+
+
+def request_data(message: JointTrajectory) -> RequestData:
+    """A via-point request from a JointTrajectory (validated later, by the runtime)."""
+    return RequestData(
+        tuple(message.joint_names),
+        tuple(PointData(tuple(point.positions), tuple(point.velocities),
+                        tuple(point.accelerations), duration_seconds(point.time_from_start))
+              for point in message.points))
+
+
+def joint_trajectory(setpoints: Setpoints, clock: ClockEpoch) -> JointTrajectory:
+    """The stream or plan message: header.stamp = setpoints.stamp, one point per sample."""
+    message = JointTrajectory()
+    message.header.stamp = clock.time_msg(setpoints.stamp)
+    message.joint_names = list(setpoints.joint_names)
+    message.points = [
+        JointTrajectoryPoint(positions=positions.tolist(), velocities=velocities.tolist(),
+                             accelerations=accelerations.tolist(),
+                             time_from_start=duration_msg(offset))
+        for offset, positions, velocities, accelerations in zip(
+            setpoints.time_from_start, setpoints.positions, setpoints.velocities,
+            setpoints.accelerations)]
+    return message
+
+
+def joint_state_values(message: JointState) -> tuple[list[str], list[float]]:
+    return list(message.name), list(message.position)
+
+
+def diagnostic_status(level: Level, name: str, message: str,
+                      values: dict[str, str]) -> DiagnosticStatus:
+    return DiagnosticStatus(level=_LEVELS[level], name=name, message=message,
+                            values=[KeyValue(key=key, value=value)
+                                    for key, value in values.items()])
+
+
+def outcome_status(event: OutcomeEvent, name: str) -> DiagnosticStatus:
+    """~/outcome: the outcome word in ``message``; the reason and details as key/values."""
+    values = dict(event.values)
+    if event.reason:
+        values["reason"] = event.reason
+    return diagnostic_status(event.level, name, event.outcome.value, values)
+
+
+def diagnostic_array(statuses: Iterable[DiagnosticStatus], stamp: Time) -> DiagnosticArray:
+    message = DiagnosticArray(status=list(statuses))
+    message.header.stamp = stamp
+    return message
+
+
+def parameter_descriptor(spec: ParameterSpec) -> ParameterDescriptor:
+    descriptor = ParameterDescriptor(description=spec.description,
+                                     additional_constraints=spec.constraints,
+                                     read_only=spec.read_only)
+    if spec.kind == "double" and spec.minimum is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+    if spec.kind == "integer" and spec.minimum is not None:
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
+    return descriptor
+
+
+def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, object]:
+    """Declare ``specs`` on ``node``; returns their values (overrides, else defaults).
+
+    A parameter with an empty default is declared by type: rclpy infers the type from
+    the default, and an empty list would become a byte array.
+    """
+    declared = node.declare_parameters("", [
+        (spec.name, spec.default if spec.default != [] else _TYPES[spec.kind],
+         parameter_descriptor(spec)) for spec in specs])
+    return {spec.name: spec.default if parameter.type_ == Parameter.Type.NOT_SET
+            else parameter.value for spec, parameter in zip(specs, declared)}
+
+
+def parameter_values(parameters: Iterable[Parameter]) -> dict[str, object]:
+    return {parameter.name: parameter.value for parameter in parameters}

@@ -1,0 +1,52 @@
+"""A via-point case (``runtime.case_file``) as the planner's request and parameters.
+
+The case's via points become a request (``runtime.request.RequestData``); its start and
+end states ride on the first and last points' velocities and accelerations, which is all
+a trajectory_msgs/JointTrajectory point can carry: a case imposing a nonzero start or end
+jerk cannot be sent, and is refused rather than silently sent without it. The case's
+limits are planner parameters, not part of a request.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .case_file import Case
+from .request import PointData, RequestData
+
+__all__ = ["CaseRequestError", "case_limit_values", "case_request"]
+
+
+class CaseRequestError(ValueError):
+    """A case the planner's request cannot express; the message names the field."""
+
+
+def _row(values: np.ndarray) -> tuple[float, ...]:
+    return tuple(float(v) for v in values)
+
+
+def case_request(case: Case) -> RequestData:
+    """The request that plans ``case`` from rest (or from its start state)."""
+    for field, state in (("start", case.start), ("end", case.end)):
+        jerk = np.asarray(state.jerk, dtype=float)
+        if np.any(jerk != 0):
+            raise CaseRequestError(f"{case.name}: {field}.jerk: a planner request carries "
+                                   f"velocities and accelerations only; it must be 0")
+    points = [PointData(_row(row)) for row in case.positions]
+    for index, state in ((0, case.start), (len(points) - 1, case.end)):
+        velocity, acceleration = (np.asarray(v, dtype=float) for v in
+                                  (state.velocity, state.acceleration))
+        if np.any(velocity != 0) or np.any(acceleration != 0):
+            joints = len(case.joint_names)
+            points[index] = PointData(points[index].positions,
+                                      _row(np.broadcast_to(velocity, joints)),
+                                      _row(np.broadcast_to(acceleration, joints)))
+    return RequestData(tuple(case.joint_names), tuple(points))
+
+
+def case_limit_values(case: Case) -> dict[str, tuple[float, ...]]:
+    """The planner parameters that carry the case's joints and limits."""
+    limits = case.limits.per_joint(len(case.joint_names))
+    return {"joint_names": tuple(case.joint_names),
+            "max_velocity": _row(limits[0]), "max_acceleration": _row(limits[1]),
+            "max_jerk": _row(limits[2])}

@@ -1,0 +1,265 @@
+"""The planner node's parameters, declared once: name, type, default, range, description.
+
+``PLANNER_PARAMETERS`` is the single source: the node declares its ROS parameters from
+it, ``config/planner.yaml`` and the README's parameter table are checked against it, and
+``PlannerParameters.from_values`` validates a set of values with it (at start-up and on
+every ``ros2 param set``), naming the parameter in every error.
+
+Print the README table with ``python3 -m traj5455_ros.runtime.parameters``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from ..core.limits import Limits
+from ..core.methods import METHODS
+
+# Splicing a request onto a running motion imposes the running plan's velocity,
+# acceleration and jerk at the start: only methods that take all three at the start
+# keep the stream jerk-continuous across the switch (5455, 545, 5555, bspl5j).
+SPLICE_METHODS = tuple(name for name, method in METHODS.items() if method.start_orders == 3)
+
+# The weight options each cost of core.costs accepts (passed to plan_min_time).
+COST_WEIGHTS = {"time": (), "time_jerk": ("time_weight", "jerk_weight"),
+                "time_energy": ("time_weight", "energy_weight")}
+
+WORKERS = ("thread", "process")
+
+
+class ParameterError(ValueError):
+    """A parameter value that cannot be used; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One node parameter. ``kind``: "string", "string[]", "double", "double[]", "integer".
+
+    ``minimum``/``maximum`` bound a scalar (inclusive, declared to ROS as its range) or
+    every element of an array (checked here; ROS has no ranges for arrays).
+    """
+
+    name: str
+    kind: str
+    default: object
+    description: str
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = False
+
+    @property
+    def constraints(self) -> str:
+        """The range or choices in words (the descriptor's additional_constraints)."""
+        words = []
+        if self.choices:
+            words.append("one of " + ", ".join(self.choices))
+        if self.minimum is not None and self.maximum is not None:
+            each = "each " if self.kind.endswith("[]") else ""
+            words.append(f"{each}in [{self.minimum:g}, {self.maximum:g}]")
+        if self.read_only:
+            words.append("read-only (set at start-up)")
+        return "; ".join(words)
+
+    def check(self, value) -> object:
+        """``value`` as this parameter's Python type (tuple for arrays), or ParameterError."""
+        if self.kind.endswith("[]"):
+            if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+                raise ParameterError(f"{self.name}: must be a list, got {value!r}")
+            items = tuple(self._check_scalar(item, f"{self.name}[{index}]")
+                          for index, item in enumerate(value))
+            return items
+        return self._check_scalar(value, self.name)
+
+    def _check_scalar(self, value, field: str):
+        kind = self.kind.rstrip("[]")
+        if kind == "string":
+            if not isinstance(value, str):
+                raise ParameterError(f"{field}: must be a string, got {value!r}")
+            if self.choices and value not in self.choices:
+                raise ParameterError(
+                    f"{field}: {value!r} is not one of {', '.join(self.choices)}")
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise ParameterError(f"{field}: must be a number, got {value!r}")
+        if kind == "integer":
+            if int(value) != value:
+                raise ParameterError(f"{field}: must be an integer, got {value!r}")
+            value = int(value)
+        else:
+            value = float(value)
+            if not math.isfinite(value):
+                raise ParameterError(f"{field}: must be finite, got {value!r}")
+        if self.minimum is not None and not self.minimum <= value <= self.maximum:
+            raise ParameterError(
+                f"{field}: {value:g} is outside [{self.minimum:g}, {self.maximum:g}]")
+        return value
+
+
+_LIMIT_RANGE = dict(minimum=1e-9, maximum=1e9)
+
+PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("joint_names", "string[]", ["x", "y", "z"],
+                  "Joints planned for, in the order of the limits and of via_points; "
+                  "requests may list them in any order", read_only=True),
+    ParameterSpec("max_velocity", "double[]", [0.225],
+                  "Velocity limit per joint, or one value for all (units/s)", **_LIMIT_RANGE),
+    ParameterSpec("max_acceleration", "double[]", [2.4],
+                  "Acceleration limit per joint, or one value for all (units/s^2)",
+                  **_LIMIT_RANGE),
+    ParameterSpec("max_jerk", "double[]", [2.4],
+                  "Jerk limit per joint, or one value for all (units/s^3)", **_LIMIT_RANGE),
+    ParameterSpec("method", "string", "5455",
+                  "Interpolation method; only methods that impose the start jerk can be "
+                  "spliced onto a running motion", choices=SPLICE_METHODS),
+    ParameterSpec("cost", "string", "time",
+                  "Cost of the timing optimization: time, time + jerk_weight * integral of "
+                  "jerk^2, or time + energy_weight * integral of acceleration^2",
+                  choices=tuple(COST_WEIGHTS)),
+    ParameterSpec("time_weight", "double", 1.0,
+                  "Weight of the total time in the time_jerk and time_energy costs",
+                  minimum=1e-9, maximum=1e9),
+    ParameterSpec("jerk_weight", "double", 1.0,
+                  "Weight of the jerk integral in the time_jerk cost", minimum=0.0,
+                  maximum=1e9),
+    ParameterSpec("energy_weight", "double", 1.0,
+                  "Weight of the acceleration integral in the time_energy cost", minimum=0.0,
+                  maximum=1e9),
+    ParameterSpec("publish_rate", "double", 100.0,
+                  "Rate of ~/joint_trajectory while a motion runs, and sampling rate of "
+                  "~/planned_trajectory (Hz)", minimum=1.0, maximum=1000.0, read_only=True),
+    ParameterSpec("window_size", "integer", 1,
+                  "Points per ~/joint_trajectory message, sampled 1/publish_rate apart",
+                  minimum=1, maximum=1000),
+    ParameterSpec("feedback_topic", "string", "joint_states",
+                  "sensor_msgs/JointState topic with the measured positions",
+                  read_only=True),
+    ParameterSpec("start_tolerance", "double", 0.001,
+                  "A request whose first point is farther than this from the start state "
+                  "gets the start state prepended as its first via point (units)",
+                  minimum=0.0, maximum=1e9),
+    ParameterSpec("max_tracking_error", "double", 0.05,
+                  "Measured position farther than this from the plan stops the motion "
+                  "smoothly and aborts the request (units)", minimum=1e-9, maximum=1e9),
+    ParameterSpec("feedback_timeout", "double", 0.5,
+                  "Feedback older than this counts as absent: no tracking check, and an idle "
+                  "start from the last command or the request's first point (s)",
+                  minimum=1e-3, maximum=3600.0),
+    ParameterSpec("worker", "string", "process",
+                  "Where plans are computed: a separate process keeps the stream's timing "
+                  "(the GIL), a thread starts faster", choices=WORKERS, read_only=True),
+    ParameterSpec("via_points", "double[]", [],
+                  "Via points for the ~/plan service, row-major N x J in joint_names order "
+                  "(empty: ~/plan has nothing to plan)", minimum=-1e9, maximum=1e9),
+)
+
+SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PLANNER_PARAMETERS}
+
+
+@dataclass(frozen=True)
+class PlannerParameters:
+    """Validated values of every planner parameter (arrays as tuples)."""
+
+    joint_names: tuple[str, ...]
+    max_velocity: tuple[float, ...]
+    max_acceleration: tuple[float, ...]
+    max_jerk: tuple[float, ...]
+    method: str
+    cost: str
+    time_weight: float
+    jerk_weight: float
+    energy_weight: float
+    publish_rate: float
+    window_size: int
+    feedback_topic: str
+    start_tolerance: float
+    max_tracking_error: float
+    feedback_timeout: float
+    worker: str
+    via_points: tuple[float, ...]
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, object] | None = None) -> "PlannerParameters":
+        """Defaults overridden by ``values``; ParameterError naming what is wrong."""
+        values = dict(values or {})
+        unknown = sorted(set(values) - set(SPECS))
+        if unknown:
+            raise ParameterError(f"{unknown[0]}: not a parameter of the planner")
+        checked = {name: spec.check(values.get(name, spec.default))
+                   for name, spec in SPECS.items()}
+        parameters = cls(**checked)
+        parameters._check_joints()
+        return parameters
+
+    def replace(self, values: Mapping[str, object]) -> "PlannerParameters":
+        """These parameters with some changed, validated as a whole."""
+        current = {name: getattr(self, name) for name in SPECS}
+        current.update(values)
+        return PlannerParameters.from_values(current)
+
+    def _check_joints(self) -> None:
+        if not self.joint_names:
+            raise ParameterError("joint_names: must name at least one joint")
+        for index, name in enumerate(self.joint_names):
+            if not name:
+                raise ParameterError(f"joint_names[{index}]: must not be empty")
+            if name in self.joint_names[:index]:
+                raise ParameterError(f"joint_names: {name!r} is listed twice")
+        joints = len(self.joint_names)
+        for name in ("max_velocity", "max_acceleration", "max_jerk"):
+            if len(getattr(self, name)) not in (1, joints):
+                raise ParameterError(
+                    f"{name}: need one value or {joints} (one per joint), "
+                    f"got {len(getattr(self, name))}")
+        if len(self.via_points) % joints:
+            raise ParameterError(
+                f"via_points: {len(self.via_points)} values are not rows of {joints} "
+                f"(one per joint in joint_names)")
+
+    @property
+    def num_joints(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def limits(self) -> Limits:
+        def per_joint(values):
+            return values[0] if len(values) == 1 else np.array(values)
+        return Limits(per_joint(self.max_velocity), per_joint(self.max_acceleration),
+                      per_joint(self.max_jerk))
+
+    @property
+    def limit_table(self) -> np.ndarray:
+        """(3, J) velocity, acceleration and jerk limits."""
+        return self.limits.per_joint(self.num_joints)
+
+    @property
+    def period(self) -> float:
+        return 1.0 / self.publish_rate
+
+    @property
+    def cost_options(self) -> dict[str, float]:
+        """The weights ``plan_min_time`` takes for ``cost``."""
+        return {name: getattr(self, name) for name in COST_WEIGHTS[self.cost]}
+
+    @property
+    def via_point_rows(self) -> np.ndarray:
+        """(N, J) the via_points parameter as rows."""
+        return np.array(self.via_points, dtype=float).reshape(-1, self.num_joints)
+
+
+def markdown_table() -> str:
+    """The README's table of planner parameters."""
+    rows = ["| parameter | type | default | range / choices | description |",
+            "|---|---|---|---|---|"]
+    for spec in PLANNER_PARAMETERS:
+        rows.append(f"| `{spec.name}` | {spec.kind} | `{spec.default!r}` | "
+                    f"{spec.constraints} | {spec.description} |")
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(markdown_table())

@@ -1,0 +1,345 @@
+"""The ROS-free planner runtime the planner node delegates to.
+
+Requests in (``submit``, ``plan_via_points``, ``cancel``, ``feedback``), setpoints out
+(``tick``), what happened to each request as plain events (``take_events``), each plan
+sampled for publication (``take_plans``). Times are clock seconds from any epoch; the
+caller passes ``now`` to every call, so simulated time drives it exactly like a clock.
+
+Data flows one way: request → validation (request.py) → start state and job
+(splice.py) → planning off the caller's thread (worker.py, job.py) → timeline → stream.
+All public methods take one lock: node callbacks may run on several executor threads.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+
+from ..core.errors import PlanningError
+from .job import VIA_STOP
+from .outcome import FINAL, Level, Outcome, OutcomeEvent, OutcomeLog
+from .parameters import PlannerParameters
+from .request import Request, RequestData, validate_request, via_point_request
+from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
+                     planning_job, start_state)
+from .stop import first_stop
+from .stream import Setpoints, StreamSchedule, sample_segments
+from .supervision import Supervisor
+from .timeline import STOP, Segment, Timeline
+from .worker import Finished, PlanningWorker, make_executor
+
+# Planning ends are kept this long (in requests) for ``wait_for_planning``.
+_REMEMBERED = 64
+
+
+@dataclass(frozen=True)
+class Status:
+    """The node's state for /diagnostics: ``message`` is idle, planning, moving or stopping."""
+
+    level: Level
+    message: str
+    values: dict[str, str]
+
+
+def _numbers(values) -> str:
+    return ", ".join(f"{v:.6g}" for v in np.ravel(values))
+
+
+class Planner:
+    def __init__(self, parameters: PlannerParameters, worker: PlanningWorker | None = None):
+        self._parameters = parameters
+        self._worker = worker or PlanningWorker(partial(make_executor, parameters.worker))
+        self._lock = threading.RLock()
+        self._planning_ended = threading.Condition(self._lock)
+        self._timeline = Timeline(parameters.num_joints)
+        self._stream = StreamSchedule(parameters.joint_names, parameters.period,
+                                      parameters.window_size)
+        self._supervisor = Supervisor(parameters.joint_names, parameters.feedback_timeout,
+                                      parameters.max_tracking_error)
+        self._lead = SpliceLead(parameters.period)
+        self._log = OutcomeLog()
+        self._requests: dict[int, Request] = {}     # being planned (kept for a replan)
+        self._taken_over: dict[int, int] = {}       # request cut by a splice -> its successor
+        self._events: list[OutcomeEvent] = []
+        self._plans: list[Setpoints] = []
+        self._ended: OrderedDict[int, OutcomeEvent] = OrderedDict()
+        self._next_id = 1
+        self._last_compute: float | None = None
+
+    @property
+    def parameters(self) -> PlannerParameters:
+        return self._parameters
+
+    # ---- inputs ---------------------------------------------------------------------
+
+    def submit(self, data: RequestData, now: float) -> int:
+        """Accept a request; returns its id. Bad requests are rejected at once (an event),
+        leaving the current motion and any request being planned untouched."""
+        with self._lock:
+            request_id = self._receive()
+            try:
+                request = validate_request(data, self._parameters.joint_names,
+                                           self._parameters.limit_table)
+            except PlanningError as error:
+                self._record(request_id, Outcome.REJECTED, str(error), now)
+                return request_id
+            self._plan(request_id, request, now, attempt=0)
+            return request_id
+
+    def plan_via_points(self, now: float) -> int:
+        """Accept the request of the via_points parameter (the ~/plan service)."""
+        with self._lock:
+            rows = self._parameters.via_point_rows
+            if not len(rows):
+                request_id = self._receive()
+                self._record(request_id, Outcome.REJECTED,
+                             "via_points: empty; set the parameter to N x J values "
+                             "(row-major, joint_names order)", now)
+                return request_id
+            return self.submit(via_point_request(rows, self._parameters.joint_names), now)
+
+    def cancel(self, now: float) -> str:
+        """Stop smoothly (jerk-continuous, within the limits); returns what happens."""
+        with self._lock:
+            for request_id in self._worker.discard():
+                self._requests.pop(request_id, None)
+                self._record(request_id, Outcome.CANCELLED, "cancelled before it was planned",
+                             now)
+            if not self._timeline.is_moving(now):
+                return "idle: nothing to stop"
+            stop_time, at_rest = self._stop(now)
+            for request_id in self._log.open_ids():
+                self._record(request_id, Outcome.CANCELLED,
+                             f"cancelled: at rest at t={at_rest:.6g} s", now)
+            return f"stopping from t={stop_time:.6g} s, at rest at t={at_rest:.6g} s"
+
+    def feedback(self, names, positions, now: float) -> None:
+        """A measured joint state (names, positions); PlanningError if unusable."""
+        with self._lock:
+            segment = self._timeline.segment_at(now)
+            tracked = segment is not None and segment.request_id is not None \
+                and self._log.is_open(segment.request_id)
+            commanded = segment.state(now)[0] if tracked else None
+            self._supervisor.record(names, positions, now, commanded)
+
+    def update_parameters(self, parameters: PlannerParameters) -> None:
+        """New values for later requests (joint_names and publish_rate are fixed)."""
+        with self._lock:
+            if (parameters.joint_names != self._parameters.joint_names
+                    or parameters.publish_rate != self._parameters.publish_rate):
+                raise PlanningError("joint_names, publish_rate: fixed after start-up")
+            self._parameters = parameters
+            self._stream.window_size = parameters.window_size
+            self._supervisor.feedback_timeout = parameters.feedback_timeout
+            self._supervisor.max_tracking_error = parameters.max_tracking_error
+
+    # ---- the clock --------------------------------------------------------------------
+
+    def tick(self, now: float) -> list[Setpoints]:
+        """Advance to ``now``: collect plans, finish segments, supervise, and return the
+        stream message due now (a list of 0 or 1)."""
+        with self._lock:
+            for finished in self._worker.poll(now):
+                self._finish_planning(finished, now)
+            self._timeline.advance(now)
+            self._settle(now)
+            excess = self._supervisor.excess(now)
+            if excess is not None:
+                self._abort(excess, now)
+            message = self._stream.setpoints(self._timeline, now)
+            return [] if message is None else [message]
+
+    # ---- outputs ------------------------------------------------------------------------
+
+    def take_events(self) -> list[OutcomeEvent]:
+        with self._lock:
+            events, self._events = self._events, []
+            return events
+
+    def take_plans(self) -> list[Setpoints]:
+        """Each accepted plan, sampled at publish_rate, stamped with its start time."""
+        with self._lock:
+            plans, self._plans = self._plans, []
+            return plans
+
+    def wait_for_planning(self, request_id: int, timeout: float) -> OutcomeEvent | None:
+        """The event that ended the request's planning (planned, rejected, or superseded or
+        cancelled before), waiting up to ``timeout`` s of wall time; None if still running.
+        Someone else must keep calling ``tick`` meanwhile."""
+        with self._planning_ended:
+            self._planning_ended.wait_for(lambda: request_id in self._ended, timeout)
+            return self._ended.get(request_id)
+
+    def status(self, now: float) -> Status:
+        with self._lock:
+            segment = self._timeline.segment_at(now)
+            if segment is not None:
+                state = "stopping" if segment.kind == STOP else "moving"
+            else:
+                state = "planning" if self._worker.busy else "idle"
+            age = self._supervisor.age(now)
+            error = self._supervisor.tracking_error(now)
+            values = {
+                "executing_request": "" if segment is None or segment.request_id is None
+                else str(segment.request_id),
+                "open_requests": " ".join(map(str, self._log.open_ids())),
+                "feedback_age": "never" if age is None else f"{age:.3g}",
+                "tracking_error": "" if error is None else f"{error:.6g}",
+                "last_compute_time": "" if self._last_compute is None
+                else f"{self._last_compute:.4g}",
+                "splice_lead": f"{self._lead.lead():.4g}",
+                "worker": self._parameters.worker,
+            }
+            fresh = self._supervisor.fresh(now)
+            return Status(Level.OK if fresh else Level.WARN, state, values)
+
+    def close(self) -> None:
+        """Stop the worker (a running job is waited for, waiting ones dropped)."""
+        self._worker.close()
+
+    # ---- internals --------------------------------------------------------------------
+
+    def _receive(self) -> int:
+        request_id, self._next_id = self._next_id, self._next_id + 1
+        self._log.receive(request_id)
+        return request_id
+
+    def _record(self, request_id: int, outcome: Outcome, reason: str, now: float,
+                values: dict[str, str] | None = None, level: Level | None = None) -> None:
+        before = self._log.state(request_id)
+        event = self._log.record(request_id, outcome, reason, now, values, level)
+        self._events.append(event)
+        if before is None:      # the request's planning ended: planned, rejected, or never
+            self._ended[request_id] = event
+            while len(self._ended) > _REMEMBERED:
+                self._ended.popitem(last=False)
+            self._planning_ended.notify_all()
+
+    def _plan(self, request_id: int, request: Request, now: float, attempt: int) -> None:
+        self._requests[request_id] = request
+
+        def build(start_now: float):
+            start = start_state(self._timeline, self._supervisor.measured(start_now), request,
+                                start_now, self._lead.lead(attempt))
+            return planning_job(request_id, request, start, self._parameters, attempt)
+
+        superseded = self._worker.submit(request_id, build, now)
+        if superseded is not None:
+            self._requests.pop(superseded, None)
+            self._record(superseded, Outcome.SUPERSEDED,
+                         f"request {request_id} arrived while it waited to be planned", now)
+
+    def _finish_planning(self, finished: Finished, now: float) -> None:
+        request_id, result = finished.request_id, finished.result
+        request = self._requests.pop(request_id)
+        if result is not None:
+            self._lead.record(result.compute_seconds)
+            self._last_compute = result.compute_seconds
+        error = finished.error or result.error
+        if error is not None:
+            values = {} if result is None else {"compute_time": f"{result.compute_seconds:.4g}"}
+            self._record(request_id, Outcome.REJECTED, error, now, values)
+            return
+        job, motion = result.job, result.motion
+        values = {
+            "method": job.method, "cost": job.cost, "total_time": f"{motion.duration:.6g}",
+            "compute_time": f"{result.compute_seconds:.4g}", "iterations": str(motion.iterations),
+            "status": motion.status, "start": job.start_source, "splice": motion.splice,
+            **{f"peak_{name}": _numbers(peak) for name, peak in
+               zip(("velocity", "acceleration", "jerk"), motion.peaks())},
+        }
+        if finished.superseded:
+            self._record(request_id, Outcome.PLANNED, "", now, values)
+            self._record(request_id, Outcome.SUPERSEDED,
+                         "a newer request arrived while it was planned", now)
+            return
+        end = self._timeline.end_time
+        from_rest = job.start_source != RUNNING_PLAN or end is None or end <= job.start_time
+        if from_rest:
+            # nothing moves before it: start now rather than at the time planning began
+            start_time = max(job.start_time, now, end if end is not None else now)
+        elif job.start_time < self._stream.committed_time:
+            self._replan_late(request_id, request, result.compute_seconds, job, now)
+            return
+        else:
+            start_time = job.start_time
+        segments, t = [], start_time
+        for kind, trajectory in motion.pieces:
+            segments.append(Segment(trajectory, t, request_id, kind))
+            t += trajectory.duration
+        for cut in self._timeline.splice(start_time, segments):
+            self._taken_over[cut] = request_id
+        values["start_time"] = f"{start_time:.9f}"
+        reason, level = self._planned_reason(job.start_source, motion.splice)
+        self._record(request_id, Outcome.PLANNED, reason, now, values, level)
+        self._plans.append(sample_segments(segments, self._parameters.joint_names,
+                                           self._parameters.period))
+        self._settle(now)
+
+    def _planned_reason(self, source: str, splice: str) -> tuple[str, Level]:
+        timeout = self._parameters.feedback_timeout
+        if source == LAST_COMMAND:
+            return (f"no feedback within feedback_timeout ({timeout:g} s): started from the "
+                    f"last commanded position", Level.WARN)
+        if source == REQUEST:
+            return (f"no feedback within feedback_timeout ({timeout:g} s): started from the "
+                    f"request's first point", Level.WARN)
+        if splice == VIA_STOP:
+            return ("no timing reaches the via points directly from the running motion's "
+                    "state: stops first, then moves from rest", Level.OK)
+        return "", Level.OK
+
+    def _replan_late(self, request_id: int, request: Request, compute: float, job,
+                     now: float) -> None:
+        if job.attempt + 1 >= MAX_ATTEMPTS:
+            self._record(request_id, Outcome.REJECTED,
+                         f"planning ({compute:.3g} s) outlasted the splice lead "
+                         f"{MAX_ATTEMPTS} times: the running motion moved on", now,
+                         {"compute_time": f"{compute:.4g}"})
+            return
+        self._plan(request_id, request, now, job.attempt + 1)
+
+    def _settle(self, now: float) -> None:
+        """Final outcomes of planned requests whose segments are all gone."""
+        live = self._timeline.request_ids()
+        for request_id in self._log.open_ids():
+            if self._log.state(request_id) is not Outcome.PLANNED or request_id in live:
+                continue
+            successor = self._taken_over.pop(request_id, None)
+            if successor is None:
+                self._record(request_id, Outcome.COMPLETED, "", now)
+            else:
+                self._record(request_id, Outcome.SUPERSEDED,
+                             f"request {successor} took over", now)
+        for request_id in list(self._taken_over):
+            if not self._log.is_open(request_id):
+                del self._taken_over[request_id]
+
+    def _stop(self, now: float) -> tuple[float, float]:
+        """Splice the earliest stop within the limits; returns (its start, when at rest)."""
+        earliest = max(now, self._stream.committed_time)
+        end = self._timeline.end_time
+        times = list(np.arange(earliest, end, self._parameters.period)) + [end]
+        stop_time, stop = first_stop(self._timeline.state, times,
+                                     self._parameters.limit_table)
+        segments = [] if stop is None else [Segment(stop, stop_time, None, STOP)]
+        self._timeline.splice(stop_time, segments)
+        self._supervisor.clear_tracking()
+        return stop_time, self._timeline.end_time
+
+    def _abort(self, reason: str, now: float) -> None:
+        segment = self._timeline.segment_at(now)
+        executing = None if segment is None else segment.request_id
+        for request_id in self._worker.discard():
+            self._requests.pop(request_id, None)
+            self._record(request_id, Outcome.CANCELLED, f"motion aborted: {reason}", now)
+        _, at_rest = self._stop(now)
+        for request_id in self._log.open_ids():
+            outcome = Outcome.ABORTED if request_id == executing else Outcome.CANCELLED
+            self._record(request_id, outcome,
+                         reason if outcome is Outcome.ABORTED else f"motion aborted: {reason}",
+                         now, {"at_rest_time": f"{at_rest:.6f}"})

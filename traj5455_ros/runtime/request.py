@@ -1,0 +1,182 @@
+"""A via-point request as plain data, and its validation into the configured joint order.
+
+The plain data mirrors trajectory_msgs/JointTrajectory (``RequestData`` of ``PointData``)
+so the node converts messages field by field and everything else stays ROS-free.
+Semantics:
+
+* ``joint_names`` must be exactly the configured joints, in any order (reordered here).
+* ``points[i].positions`` are the via points.
+* The first point's velocities/accelerations (optional) are the start state when the
+  robot is idle; the last point's are the end state. A single-point request has no
+  start state of its own: its velocities/accelerations are the end state. Interior points
+  must leave them empty (the interpolant sets them; silently dropping them would hide
+  that the motion does not do what they say).
+* ``time_from_start`` all zero: minimum-time planning. Strictly increasing values (the
+  first may be 0): the user's timing, relative to the start of the motion; a positive
+  first value is the time to reach the first point from the start state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from ..core.boundary import BoundaryState
+from ..core.errors import PlanningError
+from ..core.inputs import as_float_array
+from ..core.limits import QUANTITIES
+
+
+@dataclass(frozen=True)
+class PointData:
+    """One trajectory_msgs/JointTrajectoryPoint: positions etc. per joint, time in s."""
+
+    positions: Sequence[float]
+    velocities: Sequence[float] = ()
+    accelerations: Sequence[float] = ()
+    time_from_start: float = 0.0
+
+
+@dataclass(frozen=True)
+class RequestData:
+    """One trajectory_msgs/JointTrajectory as plain data."""
+
+    joint_names: Sequence[str]
+    points: Sequence[PointData] = field(default_factory=tuple)
+
+
+@dataclass(frozen=True)
+class Request:
+    """A validated request in the configured joint order.
+
+    ``positions`` (N, J); ``times`` (N,) the user's time_from_start or None for minimum
+    time; ``start``/``end`` the boundary states (jerk 0: messages carry none).
+    ``start`` is None when the request does not say (then the start state is rest).
+    """
+
+    positions: np.ndarray
+    times: np.ndarray | None
+    start: BoundaryState | None
+    end: BoundaryState
+
+    @property
+    def num_points(self) -> int:
+        return len(self.positions)
+
+
+def via_point_request(rows: np.ndarray, joint_names: Sequence[str]) -> RequestData:
+    """The request of the via_points parameter: (N, J) rows in ``joint_names`` order."""
+    return RequestData(tuple(joint_names),
+                       tuple(PointData(tuple(float(v) for v in row)) for row in rows))
+
+
+def joint_indices(names: Sequence[str], configured: Sequence[str], field: str,
+                  allow_extra: bool = False) -> np.ndarray:
+    """(J,) index into ``names`` of each configured joint, or PlanningError.
+
+    ``allow_extra``: ``names`` may list joints beyond the configured ones (a robot's
+    full sensor_msgs/JointState), which are ignored.
+    """
+    names = list(names)
+    if not names:
+        raise PlanningError(f"{field}: empty; list the joints {', '.join(configured)}")
+    for index, name in enumerate(names):
+        if name in names[:index]:
+            raise PlanningError(f"{field}: joint {name!r} is listed twice")
+    if not allow_extra:
+        unknown = [name for name in names if name not in configured]
+        if unknown:
+            raise PlanningError(f"{field}: unknown joint {unknown[0]!r} "
+                                f"(configured: {', '.join(configured)})")
+    missing = [name for name in configured if name not in names]
+    if missing:
+        raise PlanningError(f"{field}: joint {missing[0]!r} is missing")
+    return np.array([names.index(name) for name in configured])
+
+
+def _values(values, order: np.ndarray, field: str, optional: bool) -> np.ndarray | None:
+    array = as_float_array(values, field)
+    if array.size == 0 and optional:
+        return None
+    if array.shape != (len(order),):
+        raise PlanningError(f"{field}: need {len(order)} values (one per joint), "
+                            f"got {array.size}")
+    return array[order]
+
+
+def _boundary(point: PointData, order: np.ndarray, index: int) -> BoundaryState | None:
+    velocity = _values(point.velocities, order, f"points[{index}].velocities", True)
+    acceleration = _values(point.accelerations, order, f"points[{index}].accelerations", True)
+    if velocity is None and acceleration is None:
+        return None
+    zeros = np.zeros(len(order))
+    return BoundaryState(zeros if velocity is None else velocity,
+                         zeros if acceleration is None else acceleration)
+
+
+def _times(points: Sequence[PointData]) -> np.ndarray | None:
+    times = np.array([as_float_array(point.time_from_start,
+                                     f"points[{index}].time_from_start")
+                      for index, point in enumerate(points)], dtype=float)
+    if not np.any(times):
+        return None
+    if times[0] < 0:
+        raise PlanningError(f"points[0].time_from_start: must be ≥ 0, got {times[0]:g} s")
+    for index in range(1, len(times)):
+        if times[index] <= times[index - 1]:
+            raise PlanningError(
+                f"points[{index}].time_from_start: {times[index]:g} s is not after "
+                f"points[{index - 1}]'s {times[index - 1]:g} s; give strictly increasing "
+                f"times, or all zero for minimum-time planning")
+    return times
+
+
+def check_state_within_limits(state: BoundaryState | None, limits: np.ndarray, field: str,
+                              joint_names: Sequence[str]) -> None:
+    """PlanningError when an imposed velocity or acceleration exceeds its limit.
+
+    ``limits`` (3, J). ``field`` is the request field the state came from.
+    """
+    if state is None:
+        return
+    derivatives = state.derivatives(len(joint_names), field)
+    for order, name in enumerate(QUANTITIES[:2]):
+        over = np.flatnonzero(np.abs(derivatives[order]) > limits[order])
+        if len(over):
+            joint = over[0]
+            plural = "velocities" if order == 0 else "accelerations"
+            raise PlanningError(
+                f"{field}.{plural}: joint {joint_names[joint]!r} has {name} "
+                f"{derivatives[order, joint]:g}, beyond max_{name} {limits[order, joint]:g}")
+
+
+def validate_request(data: RequestData, joint_names: Sequence[str],
+                     limits: np.ndarray) -> Request:
+    """The request in ``joint_names`` order, or PlanningError naming the field.
+
+    ``limits`` (3, J): start and end states beyond them are rejected here, with the
+    request's field names, before any planning.
+    """
+    if not isinstance(data, RequestData):
+        raise PlanningError(f"request: must be a RequestData, got {type(data).__name__}")
+    order = joint_indices(data.joint_names, joint_names, "joint_names")
+    points = list(data.points)
+    if not points:
+        raise PlanningError("points: empty; give at least one via point")
+    positions = np.stack([_values(point.positions, order, f"points[{index}].positions", False)
+                          for index, point in enumerate(points)])
+    last = len(points) - 1
+    for index in range(1, last):
+        for name in ("velocities", "accelerations"):
+            if len(getattr(points[index], name)):
+                raise PlanningError(
+                    f"points[{index}].{name}: only the first point (start state) and the "
+                    f"last (end state) may carry {name}; leave interior ones empty")
+    start = _boundary(points[0], order, 0) if last > 0 else None
+    end = _boundary(points[last], order, last) or BoundaryState()
+    names = list(joint_names)
+    check_state_within_limits(start, limits, "points[0]", names)
+    check_state_within_limits(end, limits, f"points[{last}]", names)
+    return Request(positions=positions, times=_times(points), start=start, end=end)

@@ -1,0 +1,134 @@
+"""Where and in what state a new motion starts, and the planning job that follows from it.
+
+During a motion, a request is planned from the running plan's state at the splice time
+— position, velocity, acceleration and jerk, all imposed (5455, 545, 5555 and bspl5j
+impose all three derivatives at the start) — so the commanded setpoints stay C3 across
+the switch. The splice time lies a lead ahead of now that covers the planning latency:
+
+    lead = max(2 periods, 2 × the longest of the last 8 compute times + 1 period)
+
+(50 ms assumed before the first plan), doubled on each retry. A plan that arrives after
+its splice time — the stream already committed setpoints past it — is planned again
+from a later splice time, up to ``MAX_ATTEMPTS`` times, then rejected.
+
+When idle, a motion starts from the measured position (fresh feedback); without
+feedback, from the last commanded position, or, before anything was commanded, from
+the request's first point. The request's own start state (first point's velocities and
+accelerations) applies only then.
+
+The start position and the request's via points are joined by one rule: a first point
+within ``start_tolerance`` of the start position is replaced by it (no tiny first
+segment); a farther one gets the start position prepended as the first via point. With
+the user's timing, a positive first time_from_start is the time to get from the start
+to the first point; a zero one requires the first point within the tolerance.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.boundary import BoundaryState
+from ..core.errors import PlanningError
+from .job import PlanningJob
+from .parameters import PlannerParameters
+from .request import Request
+from .timeline import Timeline
+
+RUNNING_PLAN = "running plan"
+MEASURED = "measured"
+LAST_COMMAND = "last command"
+REQUEST = "request"
+
+MAX_ATTEMPTS = 4
+_LEAD_PERIODS = 2
+_LEAD_SAFETY = 2.0
+_ASSUMED_COMPUTE = 0.05     # s, before any plan was measured
+_RECENT = 8
+
+
+@dataclass(frozen=True)
+class StartState:
+    """A motion's start: clock ``time``, ``state`` (4, J) pos/vel/acc/jerk, its ``source``."""
+
+    time: float
+    state: np.ndarray
+    source: str
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.state[0]
+
+
+class SpliceLead:
+    """How far ahead of now to splice, from the compute times measured so far."""
+
+    def __init__(self, period: float):
+        self.period = period
+        self.recent: deque[float] = deque(maxlen=_RECENT)
+
+    def record(self, compute_seconds: float) -> None:
+        self.recent.append(compute_seconds)
+
+    def lead(self, attempt: int = 0) -> float:
+        compute = max(self.recent) if self.recent else _ASSUMED_COMPUTE
+        base = max(_LEAD_PERIODS * self.period, _LEAD_SAFETY * compute + self.period)
+        return base * 2 ** attempt
+
+
+def start_state(timeline: Timeline, measured: np.ndarray | None, request: Request,
+                now: float, lead: float) -> StartState:
+    """Where a motion planned now begins (see the module docstring for the sources)."""
+    if timeline.is_moving(now):
+        splice_time = now + lead
+        return StartState(splice_time, timeline.state(splice_time), RUNNING_PLAN)
+    start = request.start or BoundaryState()
+    derivatives = start.derivatives(request.positions.shape[1], "start")
+    if measured is not None:
+        position, source = measured, MEASURED
+    else:
+        commanded = timeline.state(now)
+        if commanded is not None:
+            position, source = commanded[0], LAST_COMMAND
+        else:
+            position, source = request.positions[0], REQUEST
+    return StartState(now, np.vstack([position, derivatives]), source)
+
+
+def join(request: Request, start: StartState,
+         start_tolerance: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """(N', J) via points beginning at the start position, and (N'-1,) durations or None."""
+    points = request.positions
+    distance = float(np.max(np.abs(points[0] - start.position)))
+    near = distance <= start_tolerance
+    if request.times is None:
+        if near and len(points) > 1:
+            return np.vstack([start.position, points[1:]]), None
+        if near and start.source != RUNNING_PLAN:
+            raise PlanningError(
+                f"points: the only via point is within start_tolerance "
+                f"({start_tolerance:g}) of the start ({start.source}): nothing to move")
+        return np.vstack([start.position, points]), None
+    if request.times[0] > 0:
+        return np.vstack([start.position, points]), np.diff(np.append(0.0, request.times))
+    if not near:
+        raise PlanningError(
+            f"points[0].time_from_start: 0 s, but points[0] is {distance:g} from the start "
+            f"({start.source}, start_tolerance {start_tolerance:g}); give it a positive "
+            f"time_from_start to get there")
+    return np.vstack([start.position, points[1:]]), np.diff(request.times)
+
+
+def planning_job(request_id: int, request: Request, start: StartState,
+                 parameters: PlannerParameters, attempt: int = 0) -> PlanningJob:
+    """The job that plans ``request`` from ``start`` with the current parameters."""
+    positions, durations = join(request, start, parameters.start_tolerance)
+    return PlanningJob(
+        request_id=request_id, joint_names=parameters.joint_names, positions=positions,
+        durations=durations, start=BoundaryState(*start.state[1:]), end=request.end,
+        start_time=start.time, start_source=start.source, limits=parameters.limit_table,
+        method=parameters.method, cost=parameters.cost,
+        cost_options=parameters.cost_options,
+        may_stop_first=start.source == RUNNING_PLAN and durations is None, attempt=attempt)
