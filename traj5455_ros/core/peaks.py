@@ -15,6 +15,7 @@ from .assembly import FALLING, W
 # by about as much, which changes the value at an extreme only to second order.
 _DEGENERATE = 1e-9
 ORDERS = (1, 2, 3)
+_BLOCK = 4096   # columns per pass of piece_peaks
 
 
 def derivative_polynomial(normalized: np.ndarray, order: int) -> np.ndarray:
@@ -102,22 +103,30 @@ def piece_peaks(normalized: np.ndarray,
     physical units and locations (3, P, J) in normalized time s ∈ [0, 1].
     """
     pieces, _, joints = normalized.shape
-    # coefficient-major (W, P·J): every coefficient a contiguous row, for fast arithmetic
+    columns = pieces * joints
+    # Coefficient-major (K, 3·P·J): each coefficient a contiguous row and the three
+    # orders side by side, so one pass of array operations serves all of them (the
+    # planner calls this at every iterate, where per-call overhead dominates).
     rows = np.ascontiguousarray(np.moveaxis(normalized, 1, 0)).reshape(W, -1)
-    values = np.empty((len(ORDERS), pieces * joints))
-    locations = np.empty_like(values)
+    poly = np.zeros((W - 1, len(ORDERS) * columns))
     for k, order in enumerate(ORDERS):
-        poly = rows[order:] * FALLING[order, order:, None]
-        slope = poly[1:] * np.arange(1, len(poly))[:, None]
-        points = _candidates(slope)
+        poly[:W - order, k * columns:(k + 1) * columns] = rows[order:] * FALLING[order, order:, None]
+    slope = poly[1:] * np.arange(1, W - 1)[:, None]
+    values = np.empty(poly.shape[1])
+    locations = np.empty(poly.shape[1])
+    # in blocks that stay in cache: the arithmetic is memory-bound on long trajectories
+    for block in range(0, poly.shape[1], _BLOCK):
+        part = slice(block, block + _BLOCK)
+        points = _candidates(slope[:, part])
         at_points = np.zeros_like(points)
-        for coefficient in poly[::-1]:      # Horner over all candidates at once
+        for coefficient in poly[::-1, part]:      # Horner over all candidates at once
             at_points *= points
             at_points += coefficient
         np.abs(at_points, out=at_points)
         best = np.argmax(at_points, axis=0)
-        columns = np.arange(points.shape[1])
-        values[k] = at_points[best, columns] / np.repeat(piece_durations, joints) ** order
-        locations[k] = points[best, columns]
+        every = np.arange(points.shape[1])
+        values[part] = at_points[best, every]
+        locations[part] = points[best, every]
     shape = (len(ORDERS), pieces, joints)
-    return values.reshape(shape), locations.reshape(shape)
+    scale = piece_durations[None, :, None] ** np.array(ORDERS)[:, None, None]
+    return values.reshape(shape) / scale, locations.reshape(shape)
