@@ -17,11 +17,14 @@ setup(
         (f"share/{package_name}/config", glob("config/*.yaml")),
     ],
     python_requires=">=3.10",
-    install_requires=["numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", "setuptools"],
+    # threadpoolctl keeps planning's small dense algebra on one BLAS thread (several
+    # times faster); the core still runs without it (Ubuntu: python3-threadpoolctl,
+    # which has no rosdep key, hence not in package.xml).
+    install_requires=["numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", "threadpoolctl>=3.1"],
     extras_require={
         "test": ["pytest>=7", "hypothesis>=6"],
         "plot": ["matplotlib>=3.6"],
-        "bench": ["threadpoolctl>=3", "toppra", "ruckig"],
+        "bench": ["toppra", "ruckig"],
     },
     zip_safe=True,
     maintainer="traj5455_ros maintainers",

@@ -10,7 +10,6 @@ more than a few seconds. BLAS is limited to one thread when threadpoolctl is pre
 from __future__ import annotations
 
 import argparse
-import contextlib
 import time
 
 import numpy as np
@@ -18,16 +17,9 @@ import numpy as np
 from traj5455_ros.core import interpolate
 from traj5455_ros.core.assembly import System
 from traj5455_ros.core.methods import get_method
+from traj5455_ros.core.optimization import single_blas_thread
 
 DENSE_LIMIT = 1000
-
-
-def one_thread():
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return contextlib.nullcontext()
-    return threadpool_limits(1)
 
 
 def median_seconds(call, repeats: int) -> float:
@@ -58,7 +50,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     print(f"{'method':>7} {'N':>6} {'J':>2} {'banded+peaks ms':>16} {'dense solve ms':>15} "
           f"{'dense/banded':>12} {'µs per point':>13}")
-    with one_thread():
+    with single_blas_thread():
         for method in args.methods:
             for n in (10, 100, 1000, 10000):
                 positions = rng.normal(size=(n, 6))

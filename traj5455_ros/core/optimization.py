@@ -7,10 +7,12 @@ of ``Trajectory.piece_peaks``. In normalized time the peak sits at a fixed candi
 
     d peak / d h = sign(f(s*)) · (∂f/∂ĉ · dĉ/dh)(s*) / h_p^m − m · peak / h_p · dh_p/dh
 
-with ``dĉ/dh`` from ``System.duration_sensitivity`` (implicit differentiation of the same
-banded factorization). The measured advice of ``5455-method.md`` is followed: scaled
-objective, chord-length start scaled in closed form onto the limits, one BLAS thread,
-several starts when the boundary state is not rest.
+where ``∂f/∂ĉ · dĉ/dh`` comes from one adjoint solve per constraint with the same banded
+factorization (``System.duration_gradients``). The measured advice of 5455-method.md is
+followed: scaled objective, chord-length start scaled in closed form onto the limits,
+one BLAS thread, several starts when the boundary state is not rest. On long sequences
+SLSQP sees only the largest ratios (``_ConstraintSlots``): its QP grows as constraints ×
+variables², and that subset gave the same optimum at a fraction of the cost.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from __future__ import annotations
 import contextlib
 import time
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy.optimize import minimize
@@ -44,11 +46,17 @@ TRIVIAL_SEGMENT_DURATION = 1e-3
 _IDLE_SEGMENT_SHARE = 0.25
 # SLSQP stops when the scaled objective changes by less than this between iterations.
 _FTOL = 1e-7
-_MAX_ITERATIONS = 300
+# Iteration cap: a fixed part plus a part per variable (converging runs took up to
+# ~3.6 per variable on jerk-bound sequences; beyond the cap SLSQP only crawls along a
+# switch of the binding peak, within ~1e-5 of its final value).
+_BASE_ITERATIONS, _ITERATIONS_PER_VARIABLE = 100, 3
 # Factors scanned around the start when the boundary state is not rest (the feasible
 # timings can form a window there).
 _WINDOW_FACTORS = np.geomspace(1 / 50, 50, 41)
+_DISTINCT_SCALE = 4     # scanned factors apart (a factor 2.2) for a second infeasible start
 _ORDERS = np.arange(1, 4)
+# How far (as a factor) SLSQP may move a duration from its start when the ends move.
+_LOG_BOUND = np.log(1e3)
 # On long sequences SLSQP sees only this many of the largest peak ratios (see
 # _ConstraintSlots): per duration variable, and at least.
 _SLOTS_PER_VARIABLE = 1.5
@@ -84,19 +92,14 @@ def single_blas_thread():
     return controller.limit(limits=1, user_api="blas") if controller else contextlib.nullcontext()
 
 
-_CONTROLLER = []
-
-
+@lru_cache(maxsize=1)
 def _blas_controller():
     # Building the controller scans the loaded libraries (milliseconds): do it once.
-    if not _CONTROLLER:
-        try:
-            from threadpoolctl import ThreadpoolController
-        except ImportError:
-            _CONTROLLER.append(None)
-        else:
-            _CONTROLLER.append(ThreadpoolController())
-    return _CONTROLLER[0]
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:
+        return None
+    return ThreadpoolController()
 
 
 class TimingPoint:
@@ -246,13 +249,18 @@ class TimingProblem:
                  if self.free_cycle_state else None)
         return TimingPoint(self, np.exp(z[:self.num_segments]), state)
 
-    def bounds(self) -> list | None:
-        """SLSQP bounds: none on log durations (SLSQP adds two QP rows per bound, which
-        cost 1.6x at 200 points, and measured they never bound), the state bound."""
-        if not self.free_cycle_state:
+    def bounds(self, start: TimingPoint) -> list | None:
+        """SLSQP bounds: the state bound; log durations within ±_LOG_BOUND of the start
+        only if the boundary is not at rest, where SLSQP otherwise tries steps that
+        overflow. From rest they never bound in the benchmark, and their QP rows (two per
+        variable) made 200-point plans 1.6x slower."""
+        if self.at_rest:
             return None
-        return ([(None, None)] * self.num_segments
-                + [(-self.state_bound, self.state_bound)] * (3 * self.num_joints))
+        log = np.log(start.durations)
+        bounds = list(zip(log - _LOG_BOUND, log + _LOG_BOUND))
+        if self.free_cycle_state:
+            bounds += [(-self.state_bound, self.state_bound)] * (3 * self.num_joints)
+        return bounds
 
     def objective_gradient(self, point: TimingPoint, ids: np.ndarray) -> np.ndarray:
         gradient = point.jacobians(ids)[1] * point.durations
@@ -350,11 +358,13 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> _Run:
         point = visit(z)
         return -problem.constraint_jacobian(point, slots.of(point))
 
-    result = minimize(objective, problem.variables(start), jac=objective_gradient,
-                      method="SLSQP", bounds=problem.bounds(),
+    z0 = problem.variables(start)
+    result = minimize(objective, z0, jac=objective_gradient,
+                      method="SLSQP", bounds=problem.bounds(start),
                       constraints={"type": "ineq", "fun": constraints,
                                    "jac": constraint_jacobian},
-                      options={"maxiter": _MAX_ITERATIONS, "ftol": _FTOL})
+                      options={"maxiter": _BASE_ITERATIONS + _ITERATIONS_PER_VARIABLE * len(z0),
+                               "ftol": _FTOL})
     return _Run(visit(result.x), best[0] if best else None, int(result.nit),
                 bool(result.success))
 
@@ -447,46 +457,83 @@ def _feasible_step(point: TimingPoint) -> TimingPoint | None:
                 return candidate
             factor *= 1 + 1e-12
         return None
+    previous = 0.0
     for step in np.geomspace(1e-10, 0.3, 24):
-        feasible = [c for c in (scaled(point, np.exp(-step)), scaled(point, np.exp(step)))
-                    if c.feasible]
-        if feasible:
-            return min(feasible, key=lambda c: c.objective)
+        for sign in (-1.0, 1.0):        # shorter first: the cheaper direction for time
+            candidate = scaled(point, np.exp(sign * step))
+            if candidate.feasible:
+                return _bisect_scale(point, sign, previous, step, candidate)
+        previous = step
     return None
+
+
+def _bisect_scale(point: TimingPoint, sign: float, infeasible: float, feasible: float,
+                  candidate: TimingPoint) -> TimingPoint:
+    """The feasible scaling exp(sign·t) closest to the infeasible side, t in between."""
+    for _ in range(30):
+        middle = 0.5 * (infeasible + feasible)
+        trial = scaled(point, np.exp(sign * middle))
+        if trial.feasible:
+            feasible, candidate = middle, trial
+        else:
+            infeasible = middle
+        if feasible - infeasible <= 1e-3 * feasible:
+            break
+    return candidate
 
 
 def _starts(problem: TimingProblem, shape: TimingPoint) -> tuple[list[TimingPoint], TimingPoint]:
     """Starting points, and the least-violating point seen (for error messages).
 
     From rest (and for a free cycle state, which starts at rest): the chord timing scaled
-    onto the limits (feasible, one limit binding). Otherwise the feasible timings along the
-    chord direction may form a window: start at its lower edge and at its most interior
-    scanned factor.
+    onto the limits (feasible, one limit binding). Otherwise the feasible factors along the
+    chord direction form a window, which may hold more than one local minimum: start at
+    its lower edge, at its (geometric) middle, and at the scanned factor farthest inside
+    the limits when that is another point.
     """
-    reference = rest_scale(TimingPoint(problem, shape.durations, 0 * problem.limits).ratios)
+    at_rest = np.zeros_like(problem.limits)     # the closed form's reference
+    reference = rest_scale(TimingPoint(problem, shape.durations, at_rest).ratios)
     if problem.at_rest or problem.free_cycle_state:
         start = scaled(shape, reference)
         return [start], start
     if reference == 0:      # no displacement: only the boundary state sets the time scale
         reference = boundary_time_scale(problem.start, problem.end, problem.limits) \
             / shape.durations.mean()
-    scanned = [scaled(shape, factor) for factor in reference * _WINDOW_FACTORS]
+    log_factors = np.log(reference * _WINDOW_FACTORS)
+    scanned = [scaled(shape, np.exp(f)) for f in log_factors]
     ratios = np.array([p.max_ratio for p in scanned])
     least = scanned[int(np.argmin(ratios))]
-    feasible = np.flatnonzero(ratios <= 1)
-    if not len(feasible):
-        return [least], least
-    first = feasible[0]
-    edge = scanned[first]
-    if first > 0:       # bisect the lower edge of the window in log factor
-        low, high = np.log(_WINDOW_FACTORS[first - 1:first + 1] * reference)
-        for _ in range(12):
-            middle = scaled(shape, np.exp(0.5 * (low + high)))
-            if middle.max_ratio <= 1:
-                high, edge = 0.5 * (low + high), middle
-            else:
-                low = 0.5 * (low + high)
-    return ([edge] if least is scanned[first] else [edge, least]), least
+    feasible = ratios <= 1
+    if not feasible.any():
+        # SLSQP may still find a way in: from the closest factor, and from the closest
+        # one on a clearly different time scale
+        far = np.abs(np.arange(len(ratios)) - int(np.argmin(ratios))) >= _DISTINCT_SCALE
+        return [least, scanned[int(np.argmin(np.where(far, ratios, np.inf)))]], least
+    first = int(np.argmax(feasible))
+    last = first + int(np.argmin(np.append(feasible[first:], False))) - 1
+    lower = _window_edge(shape, log_factors, first, first - 1)
+    upper = _window_edge(shape, log_factors, last, last + 1)
+    middle = scaled(shape, np.sqrt(lower[0] * upper[0]))
+    starts = [lower[1], middle] + ([least] if least is not scanned[first] else [])
+    return starts, least
+
+
+def _window_edge(shape: TimingPoint, log_factors: np.ndarray, inside: int,
+                 outside: int) -> tuple[float, TimingPoint]:
+    """(factor, point) at the window's edge between a feasible scanned factor and its
+    infeasible neighbour, bisected in log factor; the scanned one at the scan's end."""
+    if not 0 <= outside < len(log_factors):
+        factor = float(np.exp(log_factors[inside]))
+        return factor, scaled(shape, factor)
+    good, bad = log_factors[inside], log_factors[outside]
+    point = scaled(shape, np.exp(good))
+    for _ in range(12):
+        trial = scaled(shape, np.exp(0.5 * (good + bad)))
+        if trial.max_ratio <= 1:
+            good, point = 0.5 * (good + bad), trial
+        else:
+            bad = 0.5 * (good + bad)
+    return float(np.exp(good)), point
 
 
 def infeasible_message(point: TimingPoint, context: str) -> str:
@@ -494,15 +541,17 @@ def infeasible_message(point: TimingPoint, context: str) -> str:
     name = QUANTITIES[order]
     limit = point.problem.limits[order, joint]
     reached = point.ratios[order, :, joint].max() * limit
-    return (f"{context}: no timing keeps joint {joint}'s {name} within its limit {limit:g} "
-            f"(the closest timing found reaches {reached:g})")
+    given = "" if point.problem.at_rest else " with this start and end state"
+    return (f"{context}: no timing{given} keeps joint {joint}'s {name} within its limit "
+            f"{limit:g} (the closest timing found reaches {reached:g})")
 
 
 def optimize_timing(problem: TimingProblem, context: str = "limits"
                     ) -> tuple[TimingPoint, int, bool]:
     """The best feasible point over all starts: (point, SLSQP iterations, converged)."""
-    shape = TimingPoint(problem, chord_timing(problem.points, problem.limits),
-                        0 * problem.limits if problem.free_cycle_state else None)
+    # a free cycle state starts at rest
+    state = np.zeros_like(problem.limits) if problem.free_cycle_state else None
+    shape = TimingPoint(problem, chord_timing(problem.points, problem.limits), state)
     starts, least = _starts(problem, shape)
     found, iterations = [], 0
     for start in starts:
