@@ -168,6 +168,8 @@ def main() -> None:
                 ruckig_seconds, duration = median_seconds(lambda: ruckig_plan(points), repeats)
                 row += (f"{ruckig_seconds * 1e3:>10.2f} {duration:>7.3f} "
                         f"{plan.total_time / duration:>7.2f}")
+            else:
+                row += f"{'-':>10} {'-':>7} {'-':>7}"
             print(row, flush=True)
     print("\nbinding v/a/j: (piece, joint) peaks within 1e-6 of the velocity / acceleration / "
           "jerk limit at the optimum. jerk/lim and v,a/lim: TOPP-RA's peak over the limit "

@@ -8,6 +8,8 @@ the stream; a process worker pays pickling and a process instead.
 
     python3 benchmarks/bench_stream_jitter.py [--points 100] [--rate 100] [--seconds 4]
 
+The planned motion streamed meanwhile is long enough to outlast the plan.
+
 Prints, per case, the median and p99 of the period error |wake-to-wake − 1/rate| and of
 the time spent in ``tick``, and the p99 period error relative to idle.
 """
@@ -25,6 +27,7 @@ from traj5455_ros.runtime.planner import Planner
 from traj5455_ros.runtime.request import PointData, RequestData
 
 JOINTS = ("x", "y", "z")
+_PLANNING_CAP = 120.0      # s: a planning case lasts until planned, at most this long
 
 
 def random_walk(points: int, seed: int) -> np.ndarray:
@@ -85,8 +88,8 @@ def run_case(name: str, worker: str | None, arguments, clock) -> dict:
         awaited = None
         if worker is not None:
             awaited = planner.submit(request(random_walk(arguments.points, seed=2)), clock())
-        wakes, works, compute = stream_loop(planner, arguments.rate, arguments.seconds,
-                                            clock, awaited)
+        length = arguments.seconds if awaited is None else _PLANNING_CAP
+        wakes, works, compute = stream_loop(planner, arguments.rate, length, clock, awaited)
     finally:
         planner.close()
     errors = np.abs(np.diff(wakes) - 1.0 / arguments.rate)
@@ -100,8 +103,7 @@ def main() -> None:
     parser.add_argument("--points", type=int, default=100)
     parser.add_argument("--rate", type=float, default=100.0)
     parser.add_argument("--seconds", type=float, default=4.0,
-                        help="idle case length; planning cases last until planned "
-                             "(at most this long)")
+                        help="length of the idle case; planning cases last until planned")
     arguments = parser.parse_args()
     clock = time.perf_counter
     cases = [run_case("idle", None, arguments, clock),

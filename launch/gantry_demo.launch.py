@@ -1,8 +1,9 @@
-"""The closed loop: the planner streaming to the simulated gantry, the gantry feeding back.
+r"""The closed loop: the planner streaming to the simulated gantry, the gantry feeding back.
 
     ros2 launch traj5455_ros gantry_demo.launch.py \
         [planner_parameters:=FILE] [gantry_parameters:=FILE]
-    ros2 run traj5455_ros send_via_points $(ros2 pkg prefix traj5455_ros)/share/traj5455_ros/config/pick_and_place.yaml
+    ros2 run traj5455_ros send_via_points \
+        $(ros2 pkg prefix traj5455_ros)/share/traj5455_ros/config/pick_and_place.yaml
 
 Parameters come from the package's config/planner.yaml and config/gantry.yaml (or the
 files given). The loop is wired here, whatever the files say: the gantry takes the

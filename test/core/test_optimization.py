@@ -266,21 +266,32 @@ def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeyp
     assert subset.total_time == pytest.approx(full.total_time, rel=1e-4)
 
 
-def test_a_slightly_infeasible_optimizer_result_is_scaled_back_inside(monkeypatch):
-    # Fake an optimizer that returns its start squeezed by 1e-6: the planner must not
-    # pass that on, but step back inside in closed form (rest) or by search (moving ends).
-    real = optimization.minimize
-
-    def squeezing(fun, x0, **options):
-        result = real(fun, x0, **options)
-        result.x = result.x - 1e-6
-        return result
-
-    monkeypatch.setattr(optimization, "minimize", squeezing)
-    points = np.array([0.0, 0.1, -0.05, 0.08])
-    for start in (BoundaryState(), BoundaryState(0.01, 0.01, 0.01)):
-        plan = plan_min_time(points, PAPER, start=start)
-        assert peak_ratios(plan.trajectory).max() <= WITHIN
+@pytest.mark.parametrize("ends, free_cycle_state", [
+    ("rest", False),        # closed form: v ∝ 1/s, a ∝ 1/s², j ∝ 1/s³
+    ("moving", False),      # the state does not scale: search on the true interpolant
+    ("rest", True),         # a free cycle state scales along, closed form again
+])
+def test_a_slightly_infeasible_timing_is_scaled_back_inside(ends, free_cycle_state):
+    points = np.array([[0.0, 0.0], [0.1, 0.05], [-0.05, 0.1], [0.08, 0.0], [0.0, 0.0]])
+    start = BoundaryState(0.01, 0.02, 0.03) if ends == "moving" else BoundaryState()
+    plan = plan_min_time(points, PAPER, start=start)
+    problem = TimingProblem(METHODS["5455"], points, PAPER.per_joint(2),
+                            start.derivatives(2, "start"), np.zeros((3, 2)),
+                            make_cost("time", {}), free_cycle_state=free_cycle_state)
+    on_limits = TimingPoint(problem, plan.durations)
+    if free_cycle_state:    # some moving cycle state, timing scaled onto the limits
+        moving = TimingPoint(problem, plan.durations, np.full((3, 2), 0.01))
+        on_limits = optimization.scaled(moving, optimization.rest_scale(moving.ratios))
+    assert on_limits.max_ratio == pytest.approx(1, abs=1e-7)
+    squeezed = optimization.scaled(on_limits, 1 - 1e-5)
+    assert not squeezed.feasible
+    restored = optimization._feasible_step(squeezed)
+    assert restored.feasible
+    assert restored.max_ratio >= 1 - 1e-6                    # no more time than needed
+    assert abs(restored.objective / squeezed.objective - 1) <= 2e-5
+    if free_cycle_state:
+        np.testing.assert_allclose(restored.coefficients, squeezed.coefficients, rtol=1e-9,
+                                   atol=1e-15)
 
 
 # --- infeasible and bad input ----------------------------------------------------------
@@ -321,7 +332,8 @@ def test_impossible_boundary_states_are_named(start, end, message):
 def test_a_boundary_state_no_timing_can_meet_is_infeasible_with_a_named_joint():
     # Within every plain bound, but a large jerk at the start of a short move: the
     # polynomials either overshoot the velocity (long) or the jerk (short).
-    with pytest.raises(InfeasibleError, match=r"no timing keeps joint 0's \w+ within"):
+    with pytest.raises(InfeasibleError, match=r"limits: no timing with this start and end "
+                                               r"state keeps joint 0's \w+ within"):
         plan_min_time([0.0, -0.01], PAPER, start=BoundaryState(0.1, 0.5, 2.0))
 
 

@@ -4,8 +4,8 @@ state, planning independent of the number of repetitions, clear errors."""
 import numpy as np
 import pytest
 
-from traj5455_ros.core import (Limits, PlanningError, RepetitivePlan, Trajectory, interpolate,
-                               plan_min_time, plan_repetitive)
+from traj5455_ros.core import (BoundaryState, Limits, PlanningError, RepetitivePlan, Trajectory,
+                               interpolate, plan_min_time, plan_repetitive)
 from traj5455_ros.core import repetitive
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
@@ -136,7 +136,7 @@ def test_bad_tasks_are_planning_errors_naming_the_field(arguments, message):
 
 def test_concatenate_refuses_parts_that_do_not_meet():
     first = interpolate([0.0, 0.1], [1.0])
-    moving_off = interpolate([0.1, 0.2], [1.0], start=repetitive.BoundaryState(velocity=0.05))
+    moving_off = interpolate([0.1, 0.2], [1.0], start=BoundaryState(velocity=0.05))
     elsewhere = interpolate([0.3, 0.2], [1.0])
     for second in (moving_off, elsewhere):
         with pytest.raises(PlanningError, match=r"parts\[1\]: does not start in the state"):

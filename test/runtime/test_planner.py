@@ -6,10 +6,12 @@ stream itself, by finite differences of its accelerations (an estimate of the je
 """
 
 from concurrent.futures import Executor, Future
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from traj5455_ros.core.errors import InfeasibleError
 from traj5455_ros.runtime.job import DIRECT, VIA_STOP
 from traj5455_ros.runtime.outcome import FINAL, Level, Outcome
 from traj5455_ros.runtime.parameters import PlannerParameters
@@ -22,10 +24,16 @@ JOINTS = ("x", "y", "z")
 PATH = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.1], [0.1, 0.06, 0.18], [0.3, 0.18, 0.2],
         [0.45, 0.27, 0.1], [0.45, 0.27, 0.0]]
 DETOUR = [[0.3, 0.3, 0.25], [0.1, 0.4, 0.1], [0.0, 0.4, 0.0]]
+ONWARD = [[0.3, 0.2, 0.2], [0.6, 0.3, 0.0]]
+COMPUTE_SECONDS = 0.02
 
 
 class ManualExecutor(Executor):
-    """Runs submitted jobs only when ``run`` is called (or at every tick if ``automatic``)."""
+    """Runs submitted jobs only when ``run`` is called (or at every tick if ``automatic``).
+
+    Each result reports ``COMPUTE_SECONDS`` of planning — the simulated time it took —
+    so the splice lead, which grows with compute times, is the same on every machine.
+    """
 
     def __init__(self, automatic=True):
         self.automatic = automatic
@@ -40,7 +48,7 @@ class ManualExecutor(Executor):
         while self.queue:
             future, fn, args, kwargs = self.queue.pop(0)
             if future.set_running_or_notify_cancel():
-                future.set_result(fn(*args, **kwargs))
+                future.set_result(replace(fn(*args, **kwargs), compute_seconds=COMPUTE_SECONDS))
 
     def shutdown(self, wait=True, *, cancel_futures=False):
         self.queue.clear()
@@ -172,16 +180,28 @@ def test_a_request_from_idle_without_feedback_runs_to_rest():
     assert_each_request_ends_once(simulation)
 
 
-@pytest.mark.parametrize("targets, splice_kind", [
-    ([[0.35, 0.25, 0.2], [0.5, 0.3, 0.0]], DIRECT),     # carries on: planned directly
-    (DETOUR, VIA_STOP),         # no timing reaches it from the moving state: via a stop
-])
-def test_a_request_during_a_motion_is_spliced_jerk_continuously_on_the_stream(targets,
-                                                                             splice_kind):
+def refuse_moving_starts(monkeypatch):
+    """Make the optimizer find no timing from a moving start (what it often answers)."""
+    from traj5455_ros.runtime import job as job_module
+    real = job_module.plan_min_time
+
+    def plan_min_time(positions, limits, method, start, end, cost, **options):
+        if np.any(start.derivatives(len(JOINTS), "start")):
+            raise InfeasibleError("limits: no timing (test double)")
+        return real(positions, limits, method, start, end, cost, **options)
+
+    monkeypatch.setattr(job_module, "plan_min_time", plan_min_time)
+
+
+@pytest.mark.parametrize("splice_kind", [DIRECT, VIA_STOP])
+def test_a_request_during_a_motion_is_spliced_jerk_continuously_on_the_stream(splice_kind,
+                                                                             monkeypatch):
+    if splice_kind == VIA_STOP:
+        refuse_moving_starts(monkeypatch)
     simulation = Simulation(publish_rate=500.0)
     first = simulation.submit(PATH)
     simulation.run(1.5)
-    second = simulation.submit(targets)
+    second = simulation.submit(ONWARD)
     simulation.run_until_idle()
     assert simulation.outcomes(first) == [Outcome.PLANNED, Outcome.SUPERSEDED]
     assert simulation.outcomes(second) == [Outcome.PLANNED, Outcome.COMPLETED]
@@ -247,7 +267,7 @@ def test_cancel_stops_smoothly_within_limits_and_cancels_what_waits():
     final = simulation.messages[-1]
     assert np.all(final.velocities == 0) and np.all(final.accelerations == 0)
     assert not np.allclose(final.positions[0], PATH[-1])        # stopped on the way
-    assert simulation.planner.cancel(simulation.now) == "idle: nothing to stop"
+    assert simulation.planner.cancel(simulation.now) == "nothing was moving"
     assert_each_request_ends_once(simulation)
 
 

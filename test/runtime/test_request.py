@@ -19,6 +19,12 @@ def points(*rows, **fields):
     return tuple(PointData(row, **fields) for row in rows)
 
 
+def timed(*rows_and_times):
+    """Points from alternating positions and time_from_start values."""
+    return tuple(PointData(row, time_from_start=t)
+                 for row, t in zip(rows_and_times[::2], rows_and_times[1::2]))
+
+
 def validate(joint_names, point_list):
     return validate_request(RequestData(joint_names, point_list), JOINTS, LIMITS)
 
@@ -100,13 +106,10 @@ BAD_REQUESTS = [
      ["points[0].velocities", "'x'", "max_velocity"]),
     (JOINTS, (PointData([0, 0, 0]), PointData([1, 1, 1], accelerations=[0, 0, -3.0])),
      ["points[1].accelerations", "'z'", "max_acceleration"]),
-    (JOINTS, (PointData([0, 0, 0], time_from_start=1.0), PointData([1, 1, 1], time_from_start=1.0)),
-     ["points[1].time_from_start", "not after"]),
-    (JOINTS, (PointData([0, 0, 0], time_from_start=0.0), PointData([1, 1, 1], time_from_start=2.0),
-              PointData([2, 2, 2], time_from_start=0.0)),
+    (JOINTS, timed([0, 0, 0], 1.0, [1, 1, 1], 1.0), ["points[1].time_from_start", "not after"]),
+    (JOINTS, timed([0, 0, 0], 0.0, [1, 1, 1], 2.0, [2, 2, 2], 0.0),
      ["points[2].time_from_start", "not after"]),
-    (JOINTS, (PointData([0, 0, 0], time_from_start=-1.0), PointData([1, 1, 1], time_from_start=2.0)),
-     ["points[0].time_from_start", "≥ 0"]),
+    (JOINTS, timed([0, 0, 0], -1.0, [1, 1, 1], 2.0), ["points[0].time_from_start", "≥ 0"]),
     (JOINTS, (PointData([0, 0, 0], time_from_start=NAN), PointData([1, 1, 1])),
      ["points[0].time_from_start", "finite"]),
 ]

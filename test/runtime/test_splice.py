@@ -7,8 +7,8 @@ velocity, acceleration and jerk at its start equal the running plan's at the spl
 import numpy as np
 import pytest
 
-from traj5455_ros.core import BoundaryState, Limits, interpolate
-from traj5455_ros.core.errors import PlanningError
+from traj5455_ros.core import BoundaryState, interpolate
+from traj5455_ros.core.errors import InfeasibleError, PlanningError
 from traj5455_ros.core.optimization import plan_min_time
 from traj5455_ros.runtime.job import DIRECT, VIA_STOP, run_job
 from traj5455_ros.runtime.parameters import PlannerParameters
@@ -145,25 +145,29 @@ def test_a_spliced_plan_continues_position_velocity_acceleration_and_jerk(runnin
     check_spliced(result, running, splice_time)
 
 
-def test_a_splice_without_a_direct_timing_goes_via_a_stop():
-    # found by a random scan: from this moving state no timing reaches these via points
-    # within the limits (a random search over timings finds none either)
-    running = plan_min_time(np.array([
-        [-0.06, 0.094, -0.122], [-0.03, 0.163, -0.216], [-0.164, 0.095, -0.169],
-        [-0.145, -0.01, -0.189], [-0.094, -0.033, -0.149], [0.046, 0.022, -0.182],
-        [-0.048, -0.024, -0.178], [0.069, 0.059, -0.233]]), PARAMETERS.limits).trajectory
+def test_a_splice_without_a_direct_timing_goes_via_a_stop(running, monkeypatch):
+    # the optimizer often finds no timing from a moving state to via points close ahead
+    # (in a random scan ~40 % of splices); a test double answers so for this one
+    from traj5455_ros.runtime import job as job_module
+    real = job_module.plan_min_time
+
+    def plan_min_time(positions, limits, method, start, end, cost, **options):
+        if np.any(start.derivatives(3, "start")):
+            raise InfeasibleError("limits: no timing (test double)")
+        return real(positions, limits, method, start, end, cost, **options)
+
+    monkeypatch.setattr(job_module, "plan_min_time", plan_min_time)
     splice_time = 0.5 * running.duration
-    state = running.state(splice_time)
-    targets = state[0] + np.cumsum([[-0.028, 0.005, 0.028], [0.109, -0.019, 0.118],
-                                    [0.034, 0.099, -0.001], [0.058, -0.048, 0.007]], axis=0)
-    start = StartState(splice_time, state, RUNNING_PLAN)
-    job = planning_job(8, request(targets), start, PARAMETERS)
-    with pytest.raises(PlanningError):
-        plan_min_time(job.positions, PARAMETERS.limits, start=job.start)
-    result = run_job(job)
+    start = StartState(splice_time, running.state(splice_time), RUNNING_PLAN)
+    result = run_job(planning_job(8, request([[0.5, 0.5, 0.3], [0.9, 0.6, 0.0]]), start,
+                                  PARAMETERS))
     assert result.motion.splice == VIA_STOP
     assert [kind for kind, _ in result.motion.pieces] == ["stop", "motion"]
     check_spliced(result, running, splice_time)
+    # a user timing or an idle start never goes via a stop: the error is the answer
+    idle = run_job(planning_job(9, request([[0.5, 0.5, 0.3]]), StartState(
+        0.0, running.state(splice_time), "measured"), PARAMETERS))
+    assert idle.motion is None and "test double" in idle.error
 
 
 def test_a_moving_end_state_gets_a_stop_appended():

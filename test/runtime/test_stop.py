@@ -26,9 +26,10 @@ def dense_peaks(trajectory, samples=4001):
 def plans_and_instants(draw):
     """A within-limits minimum-time plan and an instant of it."""
     count = draw(st.integers(3, 6))
-    steps = draw(st.lists(st.lists(st.floats(-0.2, 0.2), min_size=3, max_size=3),
+    # millimetre steps: sub-normal displacements are the optimizer's own test matter
+    steps = draw(st.lists(st.lists(st.integers(-200, 200), min_size=3, max_size=3),
                           min_size=count - 1, max_size=count - 1))
-    positions = np.vstack([np.zeros(3), np.cumsum(steps, axis=0)])
+    positions = np.vstack([np.zeros(3), np.cumsum(steps, axis=0) / 1000])
     if np.ptp(positions, axis=0).max() < 1e-3:
         positions[-1] += 0.05
     plan = plan_min_time(positions, Limits(*LIMITS))

@@ -22,7 +22,7 @@ from traj5455_ros.share import config_file
 
 from .arguments import add_case_argument, via_point_case
 from .compare import DEFAULT_METHODS, plotted_joint
-from .errors import EXIT_INFEASIBLE, EXIT_USAGE, CliError
+from .errors import EXIT_INFEASIBLE, CliError
 from .output import format_table, quantity_unit, write_json
 from .plotting import _save, require_matplotlib
 
@@ -40,8 +40,8 @@ arrival), the tracking error (largest |plan - position| of any joint) and the fi
 position error. The nodes' parameters are read from the same files the demo launch
 passes them (the case sets joints, limits and the gantry's start).
 
-exit status: 0 if at least one method completed; 1 if the planner rejected or aborted
-every method (the reasons are printed); 2 for bad input (one line naming the field)."""
+exit status: 0 if at least one method completed; 1 if none did (the planner rejected or
+aborted each: the reasons are printed); 2 for bad input (one line naming the field)."""
 
 
 def add_parser(subparsers) -> None:
@@ -75,13 +75,12 @@ def add_parser(subparsers) -> None:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """One method's run and figures, or why it has none."""
+    """One method's run and figures, or why it has none (the run's outcome and reason)."""
 
     method: str
-    run: ClosedLoopRun | None
+    run: ClosedLoopRun
     metrics: ExecutionMetrics | None
     error: str | None = None
-    infeasible: bool = False
 
 
 def _node_values(path: str | None, default: str, node: str, option: str) -> dict:
@@ -97,6 +96,19 @@ def _node_values(path: str | None, default: str, node: str, option: str) -> dict
         raise CliError(f"{option}: {error}") from None
 
 
+def node_file_setup(case: Case, planner_file: str | None = None,
+                    gantry_file: str | None = None) -> CaseSetup:
+    """Both nodes' parameters from their files (default: the shipped ones), fitted to
+    ``case``; CliError naming the option or the parameter that does not fit."""
+    planner_values = _node_values(planner_file, PLANNER_CONFIG, PLANNER_NODE,
+                                  "--planner-config")
+    gantry_values = _node_values(gantry_file, GANTRY_CONFIG, GANTRY_NODE, "--gantry-config")
+    try:
+        return case_setup(case, planner_values, gantry_values)
+    except (ParameterError, ClosedLoopError) as error:
+        raise CliError(str(error)) from None
+
+
 def simulate_methods(case: Case, methods, setup: CaseSetup) -> list[SimulationResult]:
     """Each method's closed-loop run of ``case``, in ``methods`` order."""
     results = []
@@ -104,8 +116,7 @@ def simulate_methods(case: Case, methods, setup: CaseSetup) -> list[SimulationRe
         run = simulate_case(case, method, setup)
         if run.outcome is not Outcome.COMPLETED:
             ended = run.outcome.value if run.outcome else "no outcome"
-            results.append(SimulationResult(method, run, None, f"{ended}: {run.reason}",
-                                            infeasible=run.outcome is not None))
+            results.append(SimulationResult(method, run, None, f"{ended}: {run.reason}"))
             continue
         results.append(SimulationResult(method, run, execution_metrics(run, case.positions[-1])))
     return results
@@ -150,8 +161,9 @@ def simulation_table(case: Case, results: list[SimulationResult], setup: CaseSet
 
 
 def simulation_document(case: Case, results: list[SimulationResult], setup: CaseSetup) -> dict:
-    entries = [{"method": r.method, "error": r.error, "infeasible": r.infeasible} if r.error
-               else r.metrics.as_dict() | {"outcome": r.run.outcome.value} for r in results]
+    entries = [r.metrics.as_dict() | {"outcome": r.run.outcome.value} if r.metrics
+               else {"method": r.method, "outcome": r.run.outcome and r.run.outcome.value,
+                     "error": r.error} for r in results]
     return {"case": case.name, "joint_names": list(case.joint_names), "units": case.units,
             "publish_rate": setup.planner.publish_rate, "state_rate": setup.gantry.state_rate,
             "residual_window": SETTLE_TIME, "results": entries}
@@ -165,7 +177,7 @@ def plot_simulation(path: str, case: Case, results: list[SimulationResult], join
     name = case.joint_names[joint]
     unit = quantity_unit(case.units, 2)
     for result in results:
-        if result.run is None or result.metrics is None:
+        if result.metrics is None:
             continue
         run = result.run
         line, = motion.plot(run.times - run.start_time,
@@ -189,12 +201,12 @@ def plot_simulation(path: str, case: Case, results: list[SimulationResult], join
 
 
 def failure(results: list[SimulationResult]) -> CliError | None:
-    """None if some method completed; else one error naming every method's reason."""
+    """None if some method completed; else one error naming every method's reason (bad
+    input never gets this far: the planner refused a well-formed case)."""
     if any(r.metrics for r in results):
         return None
-    code = EXIT_INFEASIBLE if any(r.infeasible for r in results) else EXIT_USAGE
     return CliError("no method completed the case: "
-                    + "; ".join(f"{r.method}: {r.error}" for r in results), code)
+                    + "; ".join(f"{r.method}: {r.error}" for r in results), EXIT_INFEASIBLE)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -204,14 +216,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         require_matplotlib()
         joint = plotted_joint(case, args.axis)
-    planner_values = _node_values(args.planner_config, PLANNER_CONFIG, PLANNER_NODE,
-                                  "--planner-config")
-    gantry_values = _node_values(args.gantry_config, GANTRY_CONFIG, GANTRY_NODE,
-                                 "--gantry-config")
-    try:
-        setup = case_setup(case, planner_values, gantry_values)
-    except (ParameterError, ClosedLoopError) as error:
-        raise CliError(str(error)) from None
+    setup = node_file_setup(case, args.planner_config, args.gantry_config)
     results = simulate_methods(case, args.methods, setup)
     error = failure(results)
     if error:

@@ -78,14 +78,13 @@ def make_cost(name: str, options: dict) -> Cost:
     """The cost called ``name`` with its options; PlanningError naming what is wrong."""
     if name not in COSTS:
         raise PlanningError(f"cost: unknown cost {name!r}; choose one of {', '.join(COSTS)}")
-    allowed = {"time_weight"}
-    if name in _INTEGRANDS:
-        allowed.add(_INTEGRANDS[name][1])
-    unknown = sorted(set(options) - allowed) if name != "time" else sorted(options)
+    allowed = ("time_weight", _INTEGRANDS[name][1]) if name in _INTEGRANDS else ()
+    unknown = sorted(set(options) - set(allowed))
     if unknown:
-        accepted = ", ".join(sorted(allowed)) if name != "time" else "none"
         raise PlanningError(f"cost_options: {unknown[0]!r} is not an option of cost {name!r} "
-                            f"(it accepts: {accepted})")
+                            f"(it accepts: {', '.join(allowed) or 'none'})")
+    if name == "time":
+        return Cost(name)
     weights = {}
     for option in allowed:
         value = as_float_array(options.get(option, 1.0), f"cost_options.{option}")
@@ -96,7 +95,5 @@ def make_cost(name: str, options: dict) -> Cost:
         # without a price on time every integral keeps falling as the motion slows down
         raise PlanningError("cost_options.time_weight: must be positive, got "
                             f"{weights['time_weight']:g}")
-    if name == "time":
-        return Cost(name)
     order, option = _INTEGRANDS[name]
     return Cost(name, weights["time_weight"], weights[option], order)

@@ -138,11 +138,11 @@ def plan_repetitive(speed_up, cycle, slow_down, repetitions: int, limits: Limits
             cycle_plan, state = plan_cycle(phases["cycle"], table, spec.name, bound)
         try:
             plans = _join(phases, limits, spec.name, state)
-            break
-        except InfeasibleError as error:
+        except InfeasibleError:
             if bound == _STATE_BOUNDS[-1]:
                 raise
-            continue
+        else:
+            break
     plans["cycle"] = cycle_plan
     trajectory = Trajectory.concatenate([plans["speed_up"].trajectory]
                                         + [cycle_plan.trajectory] * repetitions

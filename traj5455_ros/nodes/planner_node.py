@@ -13,10 +13,11 @@ Interfaces (~ is the node's namespace):
 * pub ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): node state at 1 Hz.
 
 Threads: a MultiThreadedExecutor with three callback groups — the stream timer alone in
-one (it never waits behind another callback), ``~/plan`` in another (it blocks until
-the plan is ready, up to ``PLAN_SERVICE_TIMEOUT`` s, while the stream keeps its rate),
-everything else in a third. Planning itself runs in the worker (a separate process by
-default), never on an executor thread. The runtime takes one lock for every call.
+one (it never waits behind another callback, and hands the publication of plans and
+outcomes to a guard condition), ``~/plan`` in another (it blocks until the plan is
+ready, up to ``PLAN_SERVICE_TIMEOUT`` s, while the stream keeps its rate), everything
+else in a third. Planning itself runs in the worker (a separate process by default),
+never on an executor thread. The runtime takes one lock for every call.
 """
 
 from __future__ import annotations
@@ -53,7 +54,8 @@ class PlannerNode(Node):
         self._epoch = conversions.ClockEpoch(self.get_clock().now().nanoseconds)
         values = conversions.declare_parameters(self, PLANNER_PARAMETERS)
         parameters = PlannerParameters.from_values(values)
-        self._planner = Planner(parameters)
+        # outcome times in ROS time seconds, as the plan and stream stamps
+        self._planner = Planner(parameters, clock_offset=self._epoch.epoch_ns / 1e9)
 
         stream_group = MutuallyExclusiveCallbackGroup()
         plan_group = MutuallyExclusiveCallbackGroup()
@@ -72,6 +74,9 @@ class PlannerNode(Node):
         self.create_service(Trigger, "~/plan", self._on_plan, callback_group=plan_group)
         self.create_service(Trigger, "~/cancel", self._on_cancel, callback_group=control_group)
         self.create_timer(parameters.period, self._on_stream_timer, callback_group=stream_group)
+        # plans (thousands of points) and events are published off the stream's thread
+        self._publication = self.create_guard_condition(self._publish_events,
+                                                        callback_group=control_group)
         self.create_timer(DIAGNOSTICS_PERIOD, self._on_diagnostics_timer,
                           callback_group=control_group)
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -128,7 +133,8 @@ class PlannerNode(Node):
     def _on_stream_timer(self) -> None:
         for setpoints in self._planner.tick(self._now()):
             self._stream_publisher.publish(conversions.joint_trajectory(setpoints, self._epoch))
-        self._publish_events()
+        if self._planner.has_news():
+            self._publication.trigger()
 
     def _on_diagnostics_timer(self) -> None:
         now = self._now()

@@ -74,13 +74,14 @@ def load_request(path: str) -> tuple[Case, RequestData]:
 
 
 def describe(outcome: str, values: dict[str, str]) -> str:
-    """One line for an outcome: the word, the reason, then the other details."""
-    request_id = values.get("request_id", "?")
+    """One line for an outcome: the word, the reason, and for a plan its details."""
     reason = values.get("reason", "")
-    details = ", ".join(f"{key} {value}" for key, value in values.items()
-                        if key not in ("request_id", "reason") and value)
-    return (f"request {request_id}: {outcome}" + (f": {reason}" if reason else "")
-            + (f" ({details})" if details else ""))
+    line = f"request {values.get('request_id', '?')}: {outcome}" + (f": {reason}" if reason else "")
+    if outcome == Outcome.PLANNED.value:
+        details = ", ".join(f"{key} {value}" for key, value in values.items()
+                            if key not in ("request_id", "reason") and value)
+        line += f" ({details})"
+    return line
 
 
 class ViaPointSender(Node):

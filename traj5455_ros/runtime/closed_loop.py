@@ -62,8 +62,8 @@ class ClosedLoopRun:
     ``times`` (S,) sample instants [s] (the first is the initial state, t = 0);
     ``positions``, ``velocities``, ``end_effector_acceleration`` (S, J) the gantry's true
     (noise-free) state; ``commands`` (S, J) the command the gantry held after each sample;
-    ``plan_times`` (K,), ``plan_positions``, ``plan_accelerations`` (K, J) the accepted
-    plans as the planner samples them for ``~/planned_trajectory``;
+    ``plan_times`` (K,), ``plan_positions``, ``plan_velocities``, ``plan_accelerations``
+    (K, J) the accepted plans as the planner samples them for ``~/planned_trajectory``;
     ``start_time``/``end_time`` of the planned motion (None when nothing was planned).
     """
 
@@ -75,6 +75,7 @@ class ClosedLoopRun:
     commands: np.ndarray
     plan_times: np.ndarray
     plan_positions: np.ndarray
+    plan_velocities: np.ndarray
     plan_accelerations: np.ndarray
     events: tuple[OutcomeEvent, ...]
     start_time: float | None
@@ -94,10 +95,6 @@ class ClosedLoopRun:
         """Why the request ended as it did ('' for a completion)."""
         finals = [event for event in self.events if event.outcome in FINAL]
         return finals[-1].reason if finals else "no final outcome before the timeout"
-
-
-def _grid_ns(rate: float) -> int:
-    return round(1e9 / rate)
 
 
 def run_closed_loop(request: RequestData, planner_parameters: PlannerParameters,
@@ -133,7 +130,7 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
          gantry_joints: tuple[str, ...], settle_time: float, timeout: float) -> ClosedLoopRun:
     parameters = planner.parameters
     step_ns = round(gantry.step_size * 1e9)
-    period_ns = _grid_ns(parameters.publish_rate)
+    period_ns = round(1e9 / parameters.publish_rate)
     settle_ns, timeout_ns = round(settle_time * 1e9), round(timeout * 1e9)
 
     state = gantry.true_state
@@ -180,19 +177,22 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
         order = joint_indices(parameters.joint_names, gantry_joints, "joint_names")
         plan_times = np.concatenate([p.stamp + p.time_from_start for p in plans])
         plan_positions = np.concatenate([p.positions for p in plans])[:, order]
+        plan_velocities = np.concatenate([p.velocities for p in plans])[:, order]
         plan_accelerations = np.concatenate([p.accelerations for p in plans])[:, order]
         start_time, end_time = float(plans[0].stamp), float(plan_times[-1])
     else:
         plan_times = np.zeros(0)
-        plan_positions = plan_accelerations = np.zeros((0, len(gantry_joints)))
+        plan_positions = plan_velocities = plan_accelerations = \
+            np.zeros((0, len(gantry_joints)))
         start_time = end_time = None
     return ClosedLoopRun(
         joint_names=gantry_joints, times=np.array(times), positions=np.array(positions),
         velocities=np.array(velocities), end_effector_acceleration=np.array(accelerations),
         commands=np.array(commands), plan_times=plan_times, plan_positions=plan_positions,
-        plan_accelerations=plan_accelerations, events=tuple(events), start_time=start_time,
-        end_time=end_time, method=parameters.method, gantry_step=gantry.step_size,
-        publish_period=parameters.period)
+        plan_velocities=plan_velocities, plan_accelerations=plan_accelerations,
+        events=tuple(events), start_time=start_time, end_time=end_time,
+        method=parameters.method, gantry_step=gantry.step_size,
+        publish_period=period_ns / 1e9)
 
 
 

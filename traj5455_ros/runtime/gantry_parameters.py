@@ -153,7 +153,7 @@ class GantryNodeParameters:
     @property
     def step(self) -> float:
         """The model step [s], exactly ``step_ns`` so model time and stamps agree."""
-        return self.step_ns * 1e-9
+        return self.step_ns / 1e9
 
     def physics(self) -> GantryParameters:
         """The plant's parameters (single values broadcast to every joint by the model)."""

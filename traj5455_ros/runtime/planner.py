@@ -21,7 +21,7 @@ import numpy as np
 
 from ..core.errors import PlanningError
 from .job import VIA_STOP
-from .outcome import FINAL, Level, Outcome, OutcomeEvent, OutcomeLog
+from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
 from .parameters import PlannerParameters
 from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
@@ -50,8 +50,12 @@ def _numbers(values) -> str:
 
 
 class Planner:
-    def __init__(self, parameters: PlannerParameters, worker: PlanningWorker | None = None):
+    def __init__(self, parameters: PlannerParameters, worker: PlanningWorker | None = None,
+                 clock_offset: float = 0.0):
+        """``clock_offset`` is added to the clock times events report (start_time,
+        at_rest_time), e.g. the epoch of a caller counting seconds from its start."""
         self._parameters = parameters
+        self._clock_offset = clock_offset
         self._worker = worker or PlanningWorker(partial(make_executor, parameters.worker))
         self._lock = threading.RLock()
         self._planning_ended = threading.Condition(self._lock)
@@ -110,12 +114,13 @@ class Planner:
                 self._record(request_id, Outcome.CANCELLED, "cancelled before it was planned",
                              now)
             if not self._timeline.is_moving(now):
-                return "idle: nothing to stop"
-            stop_time, at_rest = self._stop(now)
+                return "nothing was moving"
+            _, at_rest = self._stop(now)
             for request_id in self._log.open_ids():
                 self._record(request_id, Outcome.CANCELLED,
-                             f"cancelled: at rest at t={at_rest:.6g} s", now)
-            return f"stopping from t={stop_time:.6g} s, at rest at t={at_rest:.6g} s"
+                             f"cancelled: at rest in {at_rest - now:.3g} s", now,
+                             {"at_rest_time": self._label(at_rest)})
+            return f"stopping: at rest in {at_rest - now:.3g} s"
 
     def feedback(self, names, positions, now: float) -> None:
         """A measured joint state (names, positions); PlanningError if unusable."""
@@ -154,6 +159,11 @@ class Planner:
             return [] if message is None else [message]
 
     # ---- outputs ------------------------------------------------------------------------
+
+    def has_news(self) -> bool:
+        """True when events or plans wait to be taken."""
+        with self._lock:
+            return bool(self._events or self._plans)
 
     def take_events(self) -> list[OutcomeEvent]:
         with self._lock:
@@ -202,6 +212,9 @@ class Planner:
         self._worker.close()
 
     # ---- internals --------------------------------------------------------------------
+
+    def _label(self, t: float) -> str:
+        return f"{self._clock_offset + t:.9f}"
 
     def _receive(self) -> int:
         request_id, self._next_id = self._next_id, self._next_id + 1
@@ -252,8 +265,9 @@ class Planner:
             **{f"peak_{name}": _numbers(peak) for name, peak in
                zip(("velocity", "acceleration", "jerk"), motion.peaks())},
         }
+        reason, level = self._planned_reason(job.start_source, motion.splice)
         if finished.superseded:
-            self._record(request_id, Outcome.PLANNED, "", now, values)
+            self._record(request_id, Outcome.PLANNED, reason, now, values, level)
             self._record(request_id, Outcome.SUPERSEDED,
                          "a newer request arrived while it was planned", now)
             return
@@ -273,8 +287,7 @@ class Planner:
             t += trajectory.duration
         for cut in self._timeline.splice(start_time, segments):
             self._taken_over[cut] = request_id
-        values["start_time"] = f"{start_time:.9f}"
-        reason, level = self._planned_reason(job.start_source, motion.splice)
+        values["start_time"] = self._label(start_time)
         self._record(request_id, Outcome.PLANNED, reason, now, values, level)
         self._plans.append(sample_segments(segments, self._parameters.joint_names,
                                            self._parameters.period))
@@ -342,4 +355,4 @@ class Planner:
             outcome = Outcome.ABORTED if request_id == executing else Outcome.CANCELLED
             self._record(request_id, outcome,
                          reason if outcome is Outcome.ABORTED else f"motion aborted: {reason}",
-                         now, {"at_rest_time": f"{at_rest:.6f}"})
+                         now, {"at_rest_time": self._label(at_rest)})

@@ -39,11 +39,6 @@ class Setpoints:
     accelerations: np.ndarray
 
 
-def sample(timeline: Timeline, times: np.ndarray) -> np.ndarray:
-    """(3, K, J) position, velocity, acceleration of the timeline at clock times (K,)."""
-    return np.stack([timeline.state(t)[:3] for t in times], axis=1)
-
-
 class StreamSchedule:
     """Decides, tick by tick, the message (if any) to publish at clock time ``now``."""
 
@@ -62,7 +57,7 @@ class StreamSchedule:
         times = now + offsets
         if times[0] >= end:
             self._final_sent_for = timeline.version
-        values = sample(timeline, times)
+        values = timeline.states(times)
         self.committed_time = max(self.committed_time, float(times[0]))
         return Setpoints(now, self.joint_names, offsets, *values)
 
@@ -81,4 +76,4 @@ def sample_segments(segments: Sequence[Segment], joint_names: Sequence[str],
     offsets = np.append(offsets, duration)
     plan = Timeline(len(joint_names))
     plan.segments = list(segments)
-    return Setpoints(start, tuple(joint_names), offsets, *sample(plan, start + offsets))
+    return Setpoints(start, tuple(joint_names), offsets, *plan.states(start + offsets))

@@ -90,6 +90,27 @@ class Timeline:
         state[0] = position
         return state
 
+    def states(self, times: np.ndarray) -> np.ndarray:
+        """(3, K, J) position, velocity, acceleration at clock times (K,): ``state`` for
+        many times, evaluated segment by segment. ValueError if nothing was commanded."""
+        times = np.asarray(times, dtype=float)
+        values = np.zeros((3, len(times), self.num_joints))
+        covered = np.zeros(len(times), dtype=bool)
+        for segment in self.segments:
+            inside = (times >= segment.start_time) & (times < segment.end_time) & ~covered
+            if inside.any():
+                local = np.clip(times[inside] - segment.start_time, 0.0,
+                                segment.trajectory.duration)
+                for order in range(3):
+                    values[order, inside] = segment.trajectory.evaluate(local, order)
+                covered |= inside
+        for index in np.flatnonzero(~covered):
+            state = self.state(float(times[index]))
+            if state is None:
+                raise ValueError("timeline: nothing was ever commanded")
+            values[:, index] = state[:3]
+        return values
+
     def splice(self, t: float, segments: list[Segment]) -> set[int]:
         """Run ``segments`` from clock time t: cut what runs at t, drop what comes later.
 

@@ -1,0 +1,143 @@
+"""``traj5455 simulate``: each method run in closed loop, its table, JSON and figure."""
+
+import contextlib
+import io
+import json
+
+import numpy as np
+import pytest
+
+from traj5455_ros.cli import main
+from traj5455_ros.cli.simulate import ROWS
+from traj5455_ros.runtime.case_file import load_case_file
+from traj5455_ros.runtime.closed_loop import case_setup, simulate_case
+from traj5455_ros.runtime.execution_metrics import execution_metrics
+from traj5455_ros.runtime.node_parameter_file import load_node_parameters
+from traj5455_ros.share import config_file
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+CIRCLE = config_file("circle.yaml")
+METHODS = ("5455", "spl3j")
+SMALL = {"joint_names": ["a", "z"], "positions": [[0.0, 0.0], [0.05, 0.02], [0.08, 0.0]],
+         "limits": {"velocity": 0.2, "acceleration": 1.0, "jerk": 5.0}}
+KEYS = ("execution_time", "rms_acceleration", "peak_acceleration", "residual_vibration",
+        "tracking_error", "final_error")
+
+
+@pytest.fixture(scope="module")
+def circle_document():
+    """simulate --json of the shipped circle with two methods, run once for the module."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["simulate", str(CIRCLE), "--json", "--methods", *METHODS]) == 0
+    return json.loads(out.getvalue())
+
+
+def test_json_holds_the_closed_loop_figures_of_each_method(circle_document):
+    document = circle_document
+    assert document["case"] == "circle" and document["units"] == "m"
+    assert document["joint_names"] == ["x", "y", "z"]
+    # the shipped node parameter files: planner.yaml's rate, gantry.yaml's rate
+    assert document["publish_rate"] == load_node_parameters(
+        config_file("planner.yaml"), "traj5455_planner")["publish_rate"]
+    assert document["state_rate"] == load_node_parameters(
+        config_file("gantry.yaml"), "traj5455_gantry")["state_rate"]
+    assert [r["method"] for r in document["results"]] == list(METHODS)
+    case = load_case_file(CIRCLE)
+    for result in document["results"]:
+        assert result["outcome"] == "completed"
+        expected = execution_metrics(simulate_case(case, result["method"], case_setup(case)),
+                                     case.positions[-1])
+        for key in KEYS:
+            assert result[key] == pytest.approx(getattr(expected, key), rel=1e-9, abs=1e-15)
+    by_method = {r["method"]: r for r in document["results"]}
+    assert by_method["5455"]["residual_vibration"] < by_method["spl3j"]["residual_vibration"]
+
+
+def test_table_and_json_agree_on_every_row(cli, circle_document):
+    run = cli("simulate", CIRCLE, "--methods", *METHODS)
+    assert run.code == 0 and run.err == ""
+    lines = run.out.splitlines()
+    assert lines[0].startswith("closed loop: stream 100 Hz, gantry 200 Hz; servo 8 Hz")
+    header = next(line for line in lines if line.startswith("circle"))
+    assert header.split()[-len(METHODS):] == list(METHODS)
+    for (label, _, _, fmt), key in zip(ROWS, KEYS):
+        prefix = label.split(" [")[0]
+        row = next(line for line in lines if line.startswith(prefix))
+        assert row.split()[-len(METHODS):] == [fmt.format(r[key])
+                                               for r in circle_document["results"]], label
+
+
+def test_node_parameter_files_set_the_rates(cli, case_file, tmp_path):
+    planner = tmp_path / "planner.yaml"
+    planner.write_text("traj5455_planner:\n  ros__parameters:\n    publish_rate: 50.0\n")
+    gantry = tmp_path / "gantry.yaml"
+    gantry.write_text("/**:\n  ros__parameters:\n    state_rate: 400.0\n"
+                      "    mode_frequency: [4.0]\n")
+    run = cli("simulate", case_file(SMALL), "--methods", "5455", "--json",
+              "--planner-config", planner, "--gantry-config", gantry)
+    assert run.code == 0, run.err
+    document = run.json()
+    assert (document["publish_rate"], document["state_rate"]) == (50.0, 400.0)
+    text = cli("simulate", case_file(SMALL), "--methods", "5455",
+               "--planner-config", planner, "--gantry-config", gantry).out
+    assert "stream 50 Hz, gantry 400 Hz" in text and "mode 4 Hz" in text
+
+
+def test_plot_draws_the_end_effector_acceleration_per_method(cli, case_file, tmp_path):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "simulate.png"
+    run = cli("simulate", case_file(SMALL), "--methods", *METHODS, "--plot", png,
+              "--axis", "a")
+    assert run.code == 0, run.err
+    assert png.read_bytes()[:8] == PNG_SIGNATURE
+    assert f"wrote {png}" in run.out
+
+
+def test_no_method_completing_is_exit_1_with_every_reason(cli, case_file):
+    run = cli("simulate", case_file(SMALL | {"end": {"velocity": 1.0}}), "--methods",
+              *METHODS)
+    assert run.code == 1 and run.out == ""
+    assert run.err.count("\n") == 1
+    assert "5455: rejected:" in run.err and "spl3j: rejected:" in run.err
+    assert "beyond max_velocity" in run.err
+
+
+def _bad_gantry(write):
+    path = write("traj5455_gantry:\n  ros__parameters:\n    masses: [1.0, 2.0, 3.0]\n", "g.yaml")
+    return ["simulate", write(SMALL), "--gantry-config", path]
+
+
+BAD_INPUT = {
+    "repetitive case": (lambda write: ["simulate", config_file("repetitive.yaml")], "cycle"),
+    "unknown method": (lambda write: ["simulate", write(SMALL), "--methods", "9"],
+                       "--methods"),
+    "axis without plot": (lambda write: ["simulate", write(SMALL), "--axis", "a"], "--axis"),
+    "unknown axis": (lambda write: ["simulate", write(SMALL), "--plot", "p.png", "--axis",
+                                    "q"], "--axis"),
+    "missing gantry config": (lambda write: ["simulate", write(SMALL), "--gantry-config",
+                                             "/nonexistent/gantry.yaml"],
+                              "--gantry-config: /nonexistent/gantry.yaml: cannot read it"),
+    "planner config not a mapping": (
+        lambda write: ["simulate", write(SMALL), "--planner-config", write("[1, 2]\n", "p.yaml")],
+        "--planner-config"),
+    "gantry parameter that does not fit the case": (_bad_gantry, "masses: need"),
+    "a case not at rest": (lambda write: ["simulate", write(SMALL | {"start": {
+        "velocity": 0.1}})], "start: the simulated gantry starts at rest"),
+}
+
+
+@pytest.mark.parametrize("argv, field", BAD_INPUT.values(), ids=BAD_INPUT.keys())
+def test_bad_input_exits_2_with_one_line_naming_the_field(cli, case_file, argv, field):
+    pytest.importorskip("matplotlib")
+    run = cli(*argv(case_file))
+    assert run.code == 2, run.err
+    assert run.out == ""
+    assert run.err.count("\n") == 1, run.err
+    assert field in run.err
+    assert "Traceback" not in run.err
+
+
+def test_json_values_are_finite(circle_document):
+    for result in circle_document["results"]:
+        assert np.isfinite([result[key] for key in KEYS]).all()

@@ -1,0 +1,188 @@
+"""The planner node over real ROS 2 (skipped where rclpy is not installed).
+
+DDS stays on loopback, in a domain of its own, set before rclpy initializes.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+DOMAIN = str(150 + os.getpid() % 50)
+ROS_ENVIRONMENT = {
+    "RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp",
+    "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+    "ROS_DOMAIN_ID": DOMAIN,
+    "CYCLONEDDS_URI": "<CycloneDDS><Domain><General><Interfaces>"
+                      "<NetworkInterface name=\"lo\"/>"
+                      "</Interfaces></General></Domain></CycloneDDS>",
+}
+os.environ.update(ROS_ENVIRONMENT)
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
+from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile  # noqa: E402
+from std_srvs.srv import Trigger  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
+
+from traj5455_ros.nodes.planner_node import PlannerNode  # noqa: E402
+from traj5455_ros.runtime.parameters import SPECS  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+SHORT_PATH = [0.0, 0.0, 0.0, 0.01, 0.005, 0.0, 0.02, 0.01, 0.0]    # 3 x 3, ~0.5 s
+TIMEOUT = 10.0
+
+
+class Probe:
+    """A client node recording what the planner publishes."""
+
+    def __init__(self):
+        self.node = rclpy.create_node("planner_probe")
+        self.stream, self.plans, self.outcomes, self.diagnostics = [], [], [], []
+        self.node.create_subscription(JointTrajectory, "/traj5455_planner/joint_trajectory",
+                                      self.stream.append, 100)
+        self.node.create_subscription(DiagnosticStatus, "/traj5455_planner/outcome",
+                                      self.outcomes.append, 100)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics",
+                                      self.diagnostics.append, 10)
+        self.requests = self.node.create_publisher(JointTrajectory,
+                                                   "/traj5455_planner/via_points", 10)
+        self.plan = self.node.create_client(Trigger, "/traj5455_planner/plan")
+        self.cancel = self.node.create_client(Trigger, "/traj5455_planner/cancel")
+
+    def latched_plans(self):
+        """A late subscriber to ~/planned_trajectory (transient local)."""
+        self.node.create_subscription(
+            JointTrajectory, "/traj5455_planner/planned_trajectory", self.plans.append,
+            QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+
+    def words(self):
+        return [(status.message, {kv.key: kv.value for kv in status.values})
+                for status in self.outcomes]
+
+
+def wait_for(condition, timeout=TIMEOUT):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+@pytest.fixture(scope="module")
+def ros():
+    rclpy.init()
+    planner = PlannerNode(parameter_overrides=[
+        Parameter("worker", value="thread"), Parameter("via_points", value=SHORT_PATH)])
+    probe = Probe()
+    executor = MultiThreadedExecutor(num_threads=4)
+    executor.add_node(planner)
+    executor.add_node(probe.node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    assert probe.plan.wait_for_service(timeout_sec=TIMEOUT)
+    assert wait_for(lambda: probe.requests.get_subscription_count() > 0)
+    yield planner, probe
+    executor.shutdown()
+    planner.close()
+    planner.destroy_node()
+    probe.node.destroy_node()
+    rclpy.try_shutdown()
+    spinner.join(timeout=TIMEOUT)
+
+
+def call(client):
+    future = client.call_async(Trigger.Request())
+    assert wait_for(future.done)
+    return future.result()
+
+
+def test_parameters_are_declared_with_descriptions_ranges_and_validation(ros):
+    planner, _ = ros
+    rate = planner.describe_parameter("publish_rate")
+    assert rate.description == SPECS["publish_rate"].description and rate.read_only
+    assert (rate.floating_point_range[0].from_value, rate.floating_point_range[0].to_value) \
+        == (1.0, 1000.0)
+    assert planner.describe_parameter("window_size").integer_range[0].to_value == 1000
+    assert list(planner.get_parameter("via_points").value) == SHORT_PATH
+    refused = planner.set_parameters([Parameter("max_velocity", value=[0.1, 0.2])])[0]
+    assert not refused.successful and "max_velocity: need one value or 3" in refused.reason
+    assert not planner.set_parameters([Parameter("publish_rate", value=50.0)])[0].successful
+    assert planner.set_parameters([Parameter("window_size", value=2)])[0].successful
+    assert planner._planner.parameters.window_size == 2
+
+
+def test_plan_service_streams_publishes_the_plan_and_reports_outcomes(ros):
+    planner, probe = ros
+    assert planner.set_parameters([Parameter("window_size", value=2)])[0].successful
+    before = len(probe.outcomes)
+    response = call(probe.plan)
+    assert response.success, response.message
+    assert "planned: total time" in response.message and "compute time" in response.message
+    assert wait_for(lambda: [w for w, _ in probe.words()[before:]] == ["planned", "completed"])
+    message, values = probe.words()[before]
+    assert values["method"] == "5455" and float(values["total_time"]) > 0
+    stream = list(probe.stream)
+    assert len(stream) > 10 and stream[-1].joint_names == ["x", "y", "z"]
+    final = stream[-1].points
+    assert len(final) == 2 and final[0].positions.tolist() == pytest.approx([0.02, 0.01, 0.0])
+    assert all(v == 0 for point in final for v in point.velocities)
+    assert final[1].time_from_start.nanosec == 20_000_000
+    probe.latched_plans()
+    assert wait_for(lambda: probe.plans)
+    assert probe.plans[-1].points[-1].positions.tolist() == pytest.approx([0.02, 0.01, 0.0])
+    assert wait_for(lambda: probe.diagnostics)
+    assert probe.diagnostics[-1].status[0].message in ("idle", "moving", "planning")
+
+
+def test_bad_request_is_rejected_and_cancel_stops(ros):
+    planner, probe = ros
+    before = len(probe.outcomes)
+    bad = JointTrajectory(joint_names=["x", "y", "w"],
+                          points=[JointTrajectoryPoint(positions=[0.0, 0.0, 0.0])])
+    probe.requests.publish(bad)
+    assert wait_for(lambda: len(probe.outcomes) > before)
+    message, values = probe.words()[before]
+    assert message == "rejected" and "unknown joint 'w'" in values["reason"]
+    assert probe.outcomes[before].level == DiagnosticStatus.ERROR
+    far = JointTrajectory(joint_names=["z", "y", "x"],
+                          points=[JointTrajectoryPoint(positions=[0.0, 0.2, 0.3])])
+    probe.requests.publish(far)
+    assert wait_for(lambda: "planned" in [w for w, _ in probe.words()[before + 1:]])
+    response = call(probe.cancel)
+    assert response.success and "stopping" in response.message
+    assert wait_for(lambda: "cancelled" in [w for w, _ in probe.words()[before + 1:]])
+
+
+def run_node(arguments, interrupt_after):
+    environment = {**os.environ, **ROS_ENVIRONMENT,
+                   "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "traj5455_ros.nodes.planner_node", "--ros-args", *arguments],
+        env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if interrupt_after is not None:
+        time.sleep(interrupt_after)
+        process.send_signal(signal.SIGINT)
+    output, errors = process.communicate(timeout=30)
+    return process.returncode, output + errors
+
+
+def test_ctrl_c_exits_cleanly_with_the_process_worker():
+    code, output = run_node(["-p", "worker:=process"], interrupt_after=3.0)
+    assert code == 0, output
+    assert "Traceback" not in output and "streaming at 100 Hz" in output
+
+
+def test_unusable_parameters_exit_with_a_message_not_a_traceback():
+    code, output = run_node(["-p", "max_velocity:=[0.1, 0.2]"], interrupt_after=None)
+    assert code == 1
+    assert "max_velocity: need one value or 3" in output and "Traceback" not in output
