@@ -4,10 +4,11 @@ import sys
 
 import pytest
 
-from traj5455_ros.cli.compare import DEFAULT_METHODS
+from traj5455_ros.cli.arguments import DEFAULT_METHODS
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-FIGURES = ("pick_and_place_compare.png", "circle_compare.png", "repetitive.png")
+FIGURES = ("pick_and_place_compare.png", "pick_and_place_simulate.png", "circle_compare.png",
+           "circle_simulate.png", "repetitive.png")
 
 
 def table_header(out: str, case: str) -> list[str]:
@@ -27,7 +28,9 @@ def test_demo_prints_both_tables_and_the_repetitive_task_and_writes_figures(
         header = table_header(run.out, case)
         assert header[1:4] == ["(" + str(points), "via", "points)"]
         assert header[-len(DEFAULT_METHODS):] == list(DEFAULT_METHODS)
-    assert run.out.count("execution time [s]") == 2
+    # a comparison table and a closed-loop table per case
+    assert run.out.count("execution time [s]") == 4
+    assert run.out.count("residual vib.") == 2
     assert "n/a" not in run.out
     for phase in ("speed_up", "cycle", "slow_down", "total"):
         assert any(line.startswith(phase) for line in run.out.splitlines()), phase
@@ -46,7 +49,7 @@ def test_demo_without_matplotlib_skips_the_figures_with_a_note(cli, tmp_path, mo
     run = cli("demo", "--out", out)
     assert run.code == 0, run.err
     assert "figures skipped" in run.out and "pip install traj5455_ros[plot]" in run.out
-    assert run.out.count("execution time [s]") == 2
+    assert run.out.count("execution time [s]") == 4
     assert list(out.iterdir()) == []
 
 

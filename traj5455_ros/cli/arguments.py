@@ -6,6 +6,7 @@ import argparse
 import math
 import textwrap
 
+from traj5455_ros.core.methods import METHODS
 from traj5455_ros.runtime import case_file
 from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
 
@@ -39,6 +40,21 @@ def add_case_argument(parser: argparse.ArgumentParser, kinds: str) -> None:
     if case_file.__doc__:
         body = textwrap.dedent(case_file.__doc__.split("\n", 1)[1]).strip()
         parser.epilog = "case file format:\n" + textwrap.indent(body, "  ")
+
+
+# the paper's order, then the two jerk-continuous methods it does not have
+DEFAULT_METHODS = ("spl3j", "434", "445", "5455", "bspl5j", "545", "5555")
+
+
+def add_method_arguments(parser: argparse.ArgumentParser, verb: str, plotted: str) -> None:
+    """--methods (the columns) and --axis (the joint --plot draws) of compare and simulate."""
+    parser.add_argument("--methods", nargs="+", choices=tuple(METHODS), metavar="METHOD",
+                        default=list(DEFAULT_METHODS),
+                        help=f"methods to {verb}, in column order (default: "
+                        f"{' '.join(DEFAULT_METHODS)}; choices: {', '.join(METHODS)})")
+    parser.add_argument("--axis", metavar="JOINT",
+                        help=f"joint whose {plotted} --plot draws, by name or index (default: "
+                        "the joint named z, else the last joint)")
 
 
 def via_point_case(path: str) -> Case:

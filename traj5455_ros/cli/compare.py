@@ -7,17 +7,16 @@ import argparse
 import sys
 from dataclasses import dataclass
 
-from traj5455_ros.core import (METHODS, InfeasibleError, Plan, PlanningError, TrajectoryMetrics,
+from traj5455_ros.core import (InfeasibleError, Plan, PlanningError, TrajectoryMetrics,
                                plan_min_time, trajectory_metrics)
 from traj5455_ros.runtime.case_file import Case
 
-from .arguments import add_case_argument, via_point_case
+from .arguments import add_case_argument, add_method_arguments, via_point_case
 from .errors import EXIT_INFEASIBLE, EXIT_USAGE, CliError
 from .output import format_table, quantity_unit, write_json
 from .plotting import plot_comparison, require_matplotlib
 
 # the paper's column order, then the two variants this package adds
-DEFAULT_METHODS = ("spl3j", "434", "445", "5455", "bspl5j", "545", "5555")
 
 DESCRIPTION = """\
 Plan a via-point case for minimum time with each method and print the paper's comparison
@@ -36,10 +35,7 @@ def add_parser(subparsers) -> None:
         "compare", help="plan one case with every method and tabulate",
         description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_case_argument(parser, "via points")
-    parser.add_argument("--methods", nargs="+", choices=tuple(METHODS), metavar="METHOD",
-                        default=list(DEFAULT_METHODS),
-                        help=f"methods to compare, in column order (default: "
-                        f"{' '.join(DEFAULT_METHODS)}; choices: {', '.join(METHODS)})")
+    add_method_arguments(parser, "compare", "acceleration and jerk")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the table: case, "
                         "joint_names, units and results, a list with per method its "
@@ -47,9 +43,6 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--plot", metavar="FILE",
                         help="write a PNG of one joint's acceleration and jerk against time, "
                         "one line per method (needs the `plot` extra: matplotlib)")
-    parser.add_argument("--axis", metavar="JOINT",
-                        help="joint drawn by --plot, by name or index (default: the joint "
-                        "named z, else the last joint)")
     parser.set_defaults(run=run)
 
 

@@ -12,14 +12,19 @@ from traj5455_ros.core.metrics import STEP_TOLERANCE, knot_jumps
 from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.share import config_file
 
-from .compare import (DEFAULT_METHODS, compare_case, comparison_table, failure, plot_results,
+from .arguments import DEFAULT_METHODS
+from .compare import (compare_case, comparison_table, failure, plot_results,
                       plotted_joint)
 from .errors import CliError
 from .output import format_table
 from .plan import DEFAULT_METHOD, PlannedCase, plan_case
 from .plotting import PlottingUnavailable, plot_phases, require_matplotlib
+from .simulate import node_file_setup, plot_simulation, simulate_methods, simulation_table
 
 COMPARISON_CASES = ("pick_and_place.yaml", "circle.yaml")
+# run on the simulated gantry after each comparison: the paper's vibration claim (5455
+# against the cubic spline) and the long-sequence method
+SIMULATED_METHODS = ("spl3j", "5455", "5555")
 REPETITIVE_CASE = "repetitive.yaml"
 DEFAULT_OUT = "traj5455_demo"
 # a method could not plan a shipped case, or the repetitive task failed its checks
@@ -27,7 +32,8 @@ EXIT_CHECK_FAILED = 1
 
 DESCRIPTION = f"""\
 Run the paper's experiments on the cases shipped in config/: the pick & place and the
-circular trajectories compared across methods ({' '.join(DEFAULT_METHODS)}), and the
+circular trajectories compared across methods ({' '.join(DEFAULT_METHODS)}) and run
+on the simulated gantry ({' '.join(SIMULATED_METHODS)}: residual vibration), and the
 repetitive task (speed-up, a repeated cycle, slow-down) planned with the three-phase
 procedure and checked for continuous jerk and rest at both ends. Prints the tables and
 writes PNG figures to --out (skipped with a note when matplotlib is not installed).
@@ -110,9 +116,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"      ({time.perf_counter() - started:.2f} s)")
         if any(result.error for result in results):
             status = EXIT_CHECK_FAILED
+        setup = node_file_setup(case)
+        simulated = simulate_methods(case, SIMULATED_METHODS, setup)
+        print(simulation_table(case, simulated, setup))
         if plotting:
             path = directory / f"{case.name}_compare.png"
             plot_results(str(path), case, results, plotted_joint(case, None), option="demo")
+            written.append(path)
+            path = directory / f"{case.name}_simulate.png"
+            plot_simulation(str(path), case, simulated, plotted_joint(case, None),
+                            option="demo")
             written.append(path)
 
     task = load_case_file(config_file(REPETITIVE_CASE))

@@ -40,7 +40,7 @@ def require_matplotlib(option: str = "--plot"):
     return new_figure
 
 
-def _save(figure, path: str, option: str) -> None:
+def save_figure(figure, path: str, option: str) -> None:
     try:
         figure.savefig(Path(path), dpi=110)
     except OSError as error:
@@ -85,7 +85,7 @@ def plot_trajectory(path: str, trajectory: Trajectory, joint_names, limits: np.n
     panels[0].legend(loc="best", fontsize="small", ncols=len(joint_names))
     panels[0].set_title(title)
     panels[-1].set_xlabel("time [s]")
-    _save(figure, path, option)
+    save_figure(figure, path, option)
 
 
 def plot_comparison(path: str, trajectories: list[Trajectory], joint: int, joint_name: str,
@@ -105,7 +105,7 @@ def plot_comparison(path: str, trajectories: list[Trajectory], joint: int, joint
     panels[0].legend(loc="best", fontsize="small", ncols=4)
     panels[0].set_title(title)
     panels[-1].set_xlabel("time [s]")
-    _save(figure, path, option)
+    save_figure(figure, path, option)
 
 
 def plot_phases(path: str, trajectory: Trajectory, joint_names, limits: np.ndarray,
@@ -130,4 +130,4 @@ def plot_phases(path: str, trajectory: Trajectory, joint_names, limits: np.ndarr
     panels[0].legend(loc="best", fontsize="small", ncols=len(joint_names))
     figure.suptitle(title)
     panels[-1].set_xlabel("time [s]")
-    _save(figure, path, option)
+    save_figure(figure, path, option)

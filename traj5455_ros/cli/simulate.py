@@ -9,7 +9,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from traj5455_ros.core.methods import METHODS
 from traj5455_ros.runtime.case_file import Case
 from traj5455_ros.runtime.closed_loop import SETTLE_TIME, CaseSetup, ClosedLoopError, \
     ClosedLoopRun, case_setup, simulate_case
@@ -20,11 +19,11 @@ from traj5455_ros.runtime.outcome import Outcome
 from traj5455_ros.runtime.parameters import ParameterError
 from traj5455_ros.share import config_file
 
-from .arguments import add_case_argument, via_point_case
-from .compare import DEFAULT_METHODS, plotted_joint
+from .arguments import add_case_argument, add_method_arguments, via_point_case
+from .compare import plotted_joint
 from .errors import EXIT_INFEASIBLE, CliError
 from .output import format_table, quantity_unit, write_json
-from .plotting import _save, require_matplotlib
+from .plotting import require_matplotlib, save_figure
 
 PLANNER_NODE, GANTRY_NODE = "traj5455_planner", "traj5455_gantry"
 PLANNER_CONFIG, GANTRY_CONFIG = "planner.yaml", "gantry.yaml"
@@ -49,10 +48,7 @@ def add_parser(subparsers) -> None:
         "simulate", help="run each method on the simulated gantry and compare vibration",
         description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_case_argument(parser, "via points")
-    parser.add_argument("--methods", nargs="+", choices=tuple(METHODS), metavar="METHOD",
-                        default=list(DEFAULT_METHODS),
-                        help=f"methods to run, in column order (default: "
-                        f"{' '.join(DEFAULT_METHODS)}; choices: {', '.join(METHODS)})")
+    add_method_arguments(parser, "run", "end-effector acceleration")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the table: case, joint_names, "
                         "units, publish_rate, state_rate and results, a list with per method "
@@ -61,9 +57,6 @@ def add_parser(subparsers) -> None:
                         help="write a PNG of one axis's end-effector acceleration, one line "
                         "per method, over the motion and after arrival (needs the `plot` "
                         "extra: matplotlib)")
-    parser.add_argument("--axis", metavar="JOINT",
-                        help="joint drawn by --plot, by name or index (default: the joint "
-                        "named z, else the last joint)")
     parser.add_argument("--planner-config", metavar="FILE",
                         help=f"ROS parameter file of the planner (default: the shipped "
                         f"config/{PLANNER_CONFIG})")
@@ -197,7 +190,7 @@ def plot_simulation(path: str, case: Case, results: list[SimulationResult], join
         axes.set_ylabel(f"{name} acceleration\n[{unit}]")
         axes.grid(alpha=0.3)
     motion.legend(loc="best", fontsize="small", ncols=4)
-    _save(figure, path, option)
+    save_figure(figure, path, option)
 
 
 def failure(results: list[SimulationResult]) -> CliError | None:
