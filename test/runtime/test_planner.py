@@ -412,3 +412,18 @@ def test_via_points_parameter_and_window_size():
     request_id = empty.planner.plan_via_points(empty.now)
     empty.collect()
     assert "via_points: empty" in empty.event(request_id, Outcome.REJECTED).reason
+
+
+@pytest.mark.parametrize("points, words", [
+    # within the limits one by one, but the velocity must overshoot: 0.2 + 2²/(2·2.4) > 0.225
+    ([PointData(PATH[0], velocities=[0.2, 0, 0], accelerations=[2.0, 0, 0]),
+      PointData(PATH[3])], "start"),
+    ([PointData(PATH[0])], "nothing to move"),    # one point, and the robot is there
+])
+def test_idle_requests_that_cannot_start_are_rejected(points, words):
+    simulation = Simulation()
+    simulation.planner.submit(RequestData(JOINTS, points), simulation.now)
+    simulation.run(0.1)
+    (event,) = simulation.events
+    assert event.outcome is Outcome.REJECTED and words in event.reason
+    assert simulation.messages == []

@@ -67,7 +67,7 @@ def _time_scale(state: np.ndarray, limits: np.ndarray) -> float:
     """A rough time to bring the state to rest: speed off at the acceleration and jerk
     limits, plus removing the acceleration at the jerk limit (slowest joint)."""
     speed = np.abs(state[1])
-    velocity_limit, acceleration_limit, jerk_limit = limits
+    _, acceleration_limit, jerk_limit = limits
     brake = np.where(speed > acceleration_limit ** 2 / jerk_limit,
                      speed / acceleration_limit + acceleration_limit / jerk_limit,
                      2 * np.sqrt(speed / jerk_limit))
@@ -122,24 +122,25 @@ def _least_violating(state: np.ndarray, limits: np.ndarray, shortest: float,
                      longest: float) -> Trajectory:
     """Golden-section search of log duration for the least peak/limit ratio; returns
     early once a stop within the limits turns up."""
-    low, high = np.log(shortest), np.log(longest)
     golden = (np.sqrt(5) - 1) / 2
-    inner = [high - golden * (high - low), low + golden * (high - low)]
-    stops = [smoothest_stop(state, float(np.exp(x))) for x in inner]
+
+    def candidate(log_duration):
+        stop = smoothest_stop(state, float(np.exp(log_duration)))
+        return log_duration, stop, _ratio(stop, limits)
+
+    low, high = np.log(shortest), np.log(longest)
+    left, right = candidate(high - golden * (high - low)), candidate(low + golden * (high - low))
     for _ in range(_GOLDEN_STEPS):
-        values = [_ratio(stop, limits) for stop in stops]
-        best = stops[int(np.argmin(values))]
-        if min(values) <= 1 + FEASIBILITY_TOLERANCE:
-            return best
-        if values[0] < values[1]:
-            high, inner[1], stops[1] = inner[1], inner[0], stops[0]
-            inner[0] = high - golden * (high - low)
-            stops[0] = smoothest_stop(state, float(np.exp(inner[0])))
+        best = min(left, right, key=lambda c: c[2])
+        if best[2] <= 1 + FEASIBILITY_TOLERANCE:
+            break
+        if left[2] < right[2]:
+            high, right = right[0], left
+            left = candidate(high - golden * (high - low))
         else:
-            low, inner[0], stops[0] = inner[0], inner[1], stops[1]
-            inner[1] = low + golden * (high - low)
-            stops[1] = smoothest_stop(state, float(np.exp(inner[1])))
-    return min(stops, key=lambda stop: _ratio(stop, limits))
+            low, left = left[0], right
+            right = candidate(low + golden * (high - low))
+    return min(left, right, key=lambda c: c[2])[1]
 
 
 def first_stop(state_at: Callable[[float], np.ndarray], times: Iterable[float],
