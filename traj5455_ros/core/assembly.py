@@ -155,6 +155,11 @@ def _structure(layout: Layout) -> _Structure:
         raise AssertionError(f"{len(unique_keys)} rows for {n} unknowns")
     row, col, base, piece, other, order = (np.concatenate(parts) for parts in
                                            zip(*builder.entries))
+    # Derivative rows list every coefficient of a piece, the falling factorial of those
+    # below the order being zero: drop them, they would only widen the band.
+    nonzero = base != 0
+    row, col, base, piece, other, order = (a[nonzero] for a in (row, col, base, piece,
+                                                                 other, order))
     row = row_of_builder_row[row]
     b_rows = np.concatenate([r for r, *_ in boundary]) if boundary else np.zeros(0, int)
     return _Structure(
