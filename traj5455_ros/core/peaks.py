@@ -129,4 +129,9 @@ def piece_peaks(normalized: np.ndarray,
         locations[part] = points[best, every]
     shape = (len(ORDERS), pieces, joints)
     scale = piece_durations[None, :, None] ** np.array(ORDERS)[:, None, None]
-    return values.reshape(shape) / scale, locations.reshape(shape)
+    # A piece so short that h^order underflows has an unbounded peak unless it is still:
+    # inf (never NaN, which would compare as within any limit).
+    peaks = np.divide(values.reshape(shape), scale, out=np.full(shape, np.inf),
+                      where=scale > 0)
+    peaks[values.reshape(shape) == 0] = 0.0
+    return peaks, locations.reshape(shape)
