@@ -26,15 +26,6 @@ def derivative_polynomial(normalized: np.ndarray, order: int) -> np.ndarray:
     return normalized[..., order:] * FALLING[order, order:]
 
 
-def horner(coefficients: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Polynomials (..., K) evaluated at points (..., C) with the same leading axes: (..., C)."""
-    value = np.zeros(np.broadcast_shapes(coefficients.shape[:-1] + (1,), s.shape))
-    for k in range(coefficients.shape[-1] - 1, -1, -1):
-        value *= s
-        value += coefficients[..., k:k + 1]
-    return value
-
-
 def _quadratic_roots(c0, c1, c2) -> tuple[np.ndarray, np.ndarray]:
     """Both roots of c0 + c1 s + c2 s² in the cancellation-free form; also linear rows.
 
