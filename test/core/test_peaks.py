@@ -31,12 +31,16 @@ def refined_maximum(trajectory, order, joint):
         polynomial = np.poly1d(ppoly.c[:, piece, joint]).deriv(order)
         grid = np.linspace(0.0, width, 64)
         values = np.abs(polynomial(grid))
-        k = int(np.argmax(values))
-        best = max(best, values[k])
-        found = minimize_scalar(lambda tau: -abs(polynomial(tau)),
-                                bounds=(grid[max(k - 1, 0)], grid[min(k + 1, 63)]),
-                                method="bounded", options={"xatol": 1e-13 * max(1.0, width)})
-        best = max(best, -found.fun)
+        best = max(best, values.max())
+        # refine every local maximum of the grid: two near-equal humps are common
+        padded = np.concatenate([[-np.inf], values, [-np.inf]])
+        humps = np.flatnonzero((values >= padded[:-2]) & (values >= padded[2:]))
+        for k in humps:
+            found = minimize_scalar(lambda tau: -abs(polynomial(tau)),
+                                    bounds=(grid[max(k - 1, 0)], grid[min(k + 1, 63)]),
+                                    method="bounded",
+                                    options={"xatol": 1e-13 * max(1.0, width)})
+            best = max(best, -found.fun)
     return best
 
 
