@@ -1,9 +1,11 @@
 """plan_min_time: within the limits exactly, optimal against a slow independent search,
-analytic gradients equal to finite differences, clear errors for impossible requests."""
+analytic gradients equal to finite differences, re-planning from a moving state no slower
+than the motion it continues, negligible displacements as no motion, clear errors for
+impossible requests."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.optimize import minimize
@@ -13,8 +15,8 @@ from traj5455_ros.core import (METHODS, BoundaryState, InfeasibleError, Limits, 
 from traj5455_ros.core import optimization
 from traj5455_ros.core.assembly import System
 from traj5455_ros.core.costs import make_cost
-from traj5455_ros.core.optimization import (TRIVIAL_SEGMENT_DURATION, TimingPoint,
-                                            TimingProblem)
+from traj5455_ros.core.optimization import (FEASIBILITY_TOLERANCE, TRIVIAL_SEGMENT_DURATION,
+                                            TimingPoint, TimingProblem)
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
 # The guarantee: exact peaks within the limits to this relative precision.
@@ -163,20 +165,28 @@ def test_constraint_and_objective_gradients_match_finite_differences(method, cos
 
 @pytest.mark.parametrize("method", sorted(METHODS))
 @pytest.mark.parametrize("num_points", [2, 3, 7])
-def test_adjoint_gradients_contract_the_forward_sensitivity(method, num_points):
+def test_adjoint_gradients_match_finite_differences(method, num_points):
     rng = np.random.default_rng(num_points)
     spec = METHODS[method]
     start, end = boundary_arrays(rng, method, 2, 1.0)
     layout = spec.layout(num_points - 1)
-    system = System(layout, rng.uniform(0.3, 2.0, num_points - 1))
-    coefficients = system.solve(rng.normal(size=(num_points, 2)), start, end)
+    durations = rng.uniform(0.3, 2.0, num_points - 1)
+    positions = rng.normal(size=(num_points, 2))
     cotangents = rng.normal(size=(5, layout.num_pieces, 6))
     joints = rng.integers(0, 2, 5)
-    forward = system.duration_sensitivity(coefficients, start, end)   # (P, W, S, J)
-    expected = np.einsum("cpi,pisc->cs", cotangents, forward[..., joints])
+
+    def functionals(h):
+        coefficients = System(layout, h).solve(positions, start, end)   # (P, W, J)
+        return np.einsum("cpi,pic->c", cotangents, coefficients[..., joints])
+
+    step = 1e-6
+    expected = np.stack([(functionals(durations + step * e) - functionals(durations - step * e))
+                         / (2 * step) for e in np.eye(len(durations))], axis=1)
+    system = System(layout, durations)
+    coefficients = system.solve(positions, start, end)
     np.testing.assert_allclose(
         system.duration_gradients(coefficients, start, end, cotangents, joints), expected,
-        rtol=1e-10, atol=1e-12 * np.abs(expected).max())
+        rtol=1e-6, atol=1e-7 * np.abs(expected).max())
 
 
 # --- costs -----------------------------------------------------------------------------
@@ -266,9 +276,130 @@ def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeyp
     assert subset.total_time == pytest.approx(full.total_time, rel=1e-4)
 
 
+# --- re-planning from a moving state (what a splice does) -------------------------------
+
+# The runtime's splice tests run a plan through these via points.
+RUNNING_PATH = np.array([[0.0, 0.0, 0.0], [0.1, 0.05, 0.1], [0.25, 0.15, 0.2],
+                         [0.45, 0.27, 0.2], [0.7, 0.42, 0.0]])
+SPLICE_METHODS = ["5455", "545", "5555", "bspl5j"]     # they impose the start jerk
+
+
+@pytest.fixture(scope="module")
+def running():
+    return plan_min_time(RUNNING_PATH, PAPER).trajectory
+
+
+def remainder(trajectory, points, t):
+    """The running plan from time t on: its state there (4, J), the via points still
+    ahead with that state's position first, and the durations it takes between them."""
+    state = trajectory.state(t)
+    ahead = trajectory.breakpoints > t
+    return (state, np.vstack([state[0], points[ahead]]),
+            np.diff(np.append(t, trajectory.breakpoints[ahead])))
+
+
+@pytest.mark.parametrize("via, offset", [
+    (None, 0.3), (None, 1.0), (None, 1.55), (None, 2.0), (None, 2.6), (None, 4.5),
+    (1, 0.0), (2, 0.0), (3, 0.0),           # at a via point
+    (1, 1e-3), (3, 1e-3),                   # just after one
+    (2, -1e-3), (3, -1e-3),                 # just before one: a first segment of 1 ms
+], ids=lambda value: "-" if value is None else f"{value:g}")
+@pytest.mark.parametrize("warm", [False, True], ids=["own starts", "initial_durations"])
+def test_replanning_the_rest_of_a_plan_from_its_state_is_no_slower(running, via, offset,
+                                                                    warm):
+    # (the problem report: t = 1.0 and 1.55 failed, 2.6 took 1.9x the running plan)
+    t = offset if via is None else running.breakpoints[via] + offset
+    state, points, durations = remainder(running, RUNNING_PATH, t)
+    start = BoundaryState(*state[1:])
+    # independent: the running plan's own timing from t is within the limits, so the plan
+    # must be at least as fast; where the layout is the same (5455 splits its segments on
+    # three via points) it reproduces the running plan itself
+    continuation = interpolate(points, durations, start=start)
+    assert peak_ratios(continuation).max() <= 1 + FEASIBILITY_TOLERANCE
+    if len(points) != 3:
+        times = np.linspace(0.0, continuation.duration, 41)
+        np.testing.assert_allclose(continuation.evaluate(times),
+                                   running.evaluate(np.minimum(t + times, running.duration)),
+                                   atol=1e-12)
+    plan = plan_min_time(points, PAPER, start=start,
+                         initial_durations=durations if warm else None)
+    assert_valid_plan(plan, points, state[1:], 0 * state[1:])
+    assert plan.total_time <= durations.sum() * (1 + 1e-6)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(3, 7),
+       num_joints=st.integers(1, 3), method=st.sampled_from(SPLICE_METHODS),
+       fraction=st.floats(0.01, 0.99))
+def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_points, num_joints,
+                                                                 method, fraction):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-0.3, 0.3, (num_points, num_joints))
+    running = plan_min_time(points, PAPER, method).trajectory
+    state, remaining, durations = remainder(running, points, fraction * running.duration)
+    start = BoundaryState(*state[1:])
+    # A timing certainly exists when the running plan's own one is within the limits
+    # here; it may not be on a different piece layout (5455 and 5555 split the segments
+    # of two or three via points), where the remaining state can admit no timing at all.
+    assume(peak_ratios(interpolate(remaining, durations, method, start)).max()
+           <= 1 + FEASIBILITY_TOLERANCE)
+    plan = plan_min_time(remaining, PAPER, method, start)
+    assert_valid_plan(plan, remaining, state[1:], 0 * state[1:])
+    # the warm start adds a start to the same ones: never slower than either
+    warm = plan_min_time(remaining, PAPER, method, start, initial_durations=durations)
+    assert_valid_plan(warm, remaining, state[1:], 0 * state[1:])
+    assert warm.total_time <= plan.total_time
+    assert warm.total_time <= durations.sum() * (1 + 1e-12)
+
+
+def test_a_feasible_initial_timing_is_one_more_start_and_an_infeasible_one_is_ignored():
+    points = np.array([[0.0, 0.0], [0.1, 0.05], [-0.05, 0.1], [0.08, 0.0], [0.0, 0.0]])
+    plain = plan_min_time(points, PAPER)
+    slower = plan_min_time(points, PAPER, initial_durations=3 * plain.durations)
+    assert_valid_plan(slower, points)
+    assert slower.total_time <= plain.total_time
+    too_fast = plan_min_time(points, PAPER, initial_durations=0.1 * plain.durations)
+    np.testing.assert_array_equal(too_fast.durations, plain.durations)
+
+
+# --- displacements too small to be motion ----------------------------------------------
+
+@pytest.mark.parametrize("points", [
+    [[0.0], [1e-300]],
+    [[0.0], [2.2e-313], [0.0]],                                 # subnormal
+    [[0.0], [5e-324], [1e-323], [5e-324]],                      # the smallest subnormals
+    [[0.0, 0.0], [2.2e-313, 0.1], [1e-300, 0.2]],               # beside a moving joint
+    [[0.0, 0.0], [1e-300, 0.0], [0.0, 0.1], [0.0, 0.2]],        # a segment of tiny motion
+], ids=["1e-300", "subnormal", "smallest", "mixed", "tiny-segment"])
+@pytest.mark.parametrize("start", [BoundaryState(), BoundaryState(velocity=0.05)],
+                         ids=["rest", "moving"])
+def test_negligible_displacements_plan_like_no_motion(points, start):
+    # (the problem report: 2.2e-313 came back as a 4.4e60 s "optimal" plan)
+    points = np.array(points)
+    zeroed = np.where(np.abs(points) < 1e-200, 0.0, points)
+    plan = plan_min_time(points, PAPER, start=start)
+    reference = plan_min_time(zeroed, PAPER, start=start)
+    assert plan.status == reference.status
+    np.testing.assert_allclose(plan.durations, reference.durations, rtol=1e-9)
+    assert_valid_plan(plan, points, [start.velocity, start.acceleration, start.jerk])
+
+
+def test_the_motion_tolerance_is_what_the_limits_cover_in_a_nanosecond():
+    tolerance = optimization.motion_tolerance(PAPER.per_joint(1))[0]
+    assert tolerance == pytest.approx(min(0.225e-9, 2.4e-18, 2.4e-27))    # V τ, A τ², J τ³
+    assert plan_min_time([0.0, 0.5 * tolerance], PAPER).status == "trivial"
+    # just above it a joint moves; such short rest-to-rest motions are jerk-bound, whose
+    # time scales exactly as displacement^(1/3)
+    above = plan_min_time([0.0, 2 * tolerance], PAPER)
+    larger = plan_min_time([0.0, 1e-3], PAPER)
+    assert above.status == "optimal"
+    scaling = (2 * tolerance / 1e-3) ** (1 / 3)
+    assert above.total_time == pytest.approx(larger.total_time * scaling, rel=1e-6)
+
+
 @pytest.mark.parametrize("ends, free_cycle_state", [
     ("rest", False),        # closed form: v ∝ 1/s, a ∝ 1/s², j ∝ 1/s³
-    ("moving", False),      # the state does not scale: search on the true interpolant
+    ("moving", False),      # the state does not scale: a Newton step on the active peaks
     ("rest", True),         # a free cycle state scales along, closed form again
 ])
 def test_a_slightly_infeasible_timing_is_scaled_back_inside(ends, free_cycle_state):
@@ -358,6 +489,14 @@ def test_a_boundary_state_no_timing_can_meet_is_infeasible_with_a_named_joint():
     (dict(positions=[[0.0, 0.0]]), "positions: need at least 2 via points"),
     (dict(positions=[[0.0, float("nan")], [1.0, 1.0]]), "positions: must be finite"),
     (dict(start=(0.0, 0.0, 0.0)), "start: must be a BoundaryState"),
+    (dict(initial_durations=[1.0]), "initial_durations: need 2 segment durations for 3 via "
+                                    "points, got shape (1,)"),
+    (dict(initial_durations=[[1.0, 1.0]]), "initial_durations: need 2 segment durations"),
+    (dict(initial_durations=2.0), "initial_durations: need 2 segment durations"),
+    (dict(initial_durations=[1.0, 0.0]), "initial_durations: must be positive, got 0"),
+    (dict(initial_durations=[1.0, -2.0]), "initial_durations: must be positive, got -2"),
+    (dict(initial_durations=[1.0, float("inf")]), "initial_durations: must be finite"),
+    (dict(initial_durations=["fast", 1.0]), "initial_durations: must be numbers"),
 ])
 def test_bad_requests_are_planning_errors_naming_the_field(arguments, message):
     request = dict(positions=[[0.0, 0.0], [0.1, 0.2], [0.3, 0.1]], limits=PAPER)

@@ -15,7 +15,7 @@ from traj5455_ros.runtime.parameters import PlannerParameters
 from traj5455_ros.runtime.request import Request
 from traj5455_ros.runtime.splice import (LAST_COMMAND, MEASURED, REQUEST, RUNNING_PLAN,
                                          SpliceLead, StartState, join, planning_job,
-                                         start_state)
+                                         remaining_durations, start_state)
 from traj5455_ros.runtime.timeline import Segment, Timeline
 
 PARAMETERS = PlannerParameters.from_values({"worker": "thread"})
@@ -143,6 +143,45 @@ def test_a_spliced_plan_continues_position_velocity_acceleration_and_jerk(runnin
     start = StartState(splice_time, running.state(splice_time), RUNNING_PLAN)
     result = run_job(planning_job(7, request(targets), start, PARAMETERS))
     check_spliced(result, running, splice_time)
+
+
+def test_the_start_carries_the_running_plans_timing_from_the_splice_on(running):
+    timeline = moving_timeline(running, start=2.0)
+    expected = np.diff(np.append(1.0, running.breakpoints[running.breakpoints > 1.0]))
+    np.testing.assert_allclose(remaining_durations(timeline, 3.0), expected, rtol=1e-12)
+    assert remaining_durations(timeline, 3.0).sum() == pytest.approx(running.duration - 1.0)
+    start = start_state(timeline, None, request(PATH[1:]), now=2.8, lead=0.2)
+    np.testing.assert_allclose(start.remaining_durations, expected, rtol=1e-9)
+    assert remaining_durations(timeline, 2.0 + running.duration + 1.0) is None
+    idle = start_state(Timeline(3), None, request(PATH), now=0.0, lead=0.2)
+    assert idle.remaining_durations is None
+
+
+@pytest.mark.parametrize("via, offset", [(None, 0.3), (None, 1.0), (None, 1.55), (None, 2.6),
+                                         (1, 0.0), (2, 0.0), (2, 1e-3), (3, 1e-3)])
+def test_resending_the_remaining_via_points_splices_directly_and_no_slower(running, via,
+                                                                           offset):
+    # a timing certainly exists (the running plan's own); the warm start guarantees it
+    splice_time = offset if via is None else running.breakpoints[via] + offset
+    resent = request(PATH[running.breakpoints > splice_time])
+    start = start_state(moving_timeline(running), None, resent, now=splice_time, lead=0.0)
+    job = planning_job(12, resent, start, PARAMETERS)
+    np.testing.assert_allclose(job.initial_durations.sum(), running.duration - splice_time,
+                               rtol=1e-12)
+    result = run_job(job)
+    check_spliced(result, running, splice_time)
+    assert result.motion.splice == DIRECT
+    assert [kind for kind, _ in result.motion.pieces] == ["motion"]
+    assert result.motion.duration <= (running.duration - splice_time) * (1 + 1e-6)
+
+
+def test_only_a_request_as_long_as_the_rest_of_the_running_plan_gets_its_timing(running):
+    start = start_state(moving_timeline(running), None, request(PATH[2:]), now=1.0, lead=0.0)
+    other_count = planning_job(13, request(PATH[3:]), start, PARAMETERS)
+    assert other_count.initial_durations is None
+    user_timing = planning_job(14, request(PATH[1:], np.array([1.0, 2.0, 3.0, 4.0])), start,
+                               PARAMETERS)
+    assert user_timing.initial_durations is None
 
 
 def test_a_splice_without_a_direct_timing_goes_via_a_stop(running, monkeypatch):

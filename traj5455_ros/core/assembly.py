@@ -225,49 +225,22 @@ class System:
         # the m-th derivative in normalized time is the physical one times h^m
         return state * (self.piece_durations[s.boundary_piece] ** s.boundary_order)[:, None]
 
-    def duration_sensitivity(self, coefficients: np.ndarray, start, end) -> np.ndarray:
-        """d(coefficients)/d(segment durations), shape (P, W, S, J).
-
-        Implicit differentiation of A(h) x = b(h) with the same factorization:
-        A dx/dh = db/dh - (dA/dh) x. Only continuity rows and imposed-derivative rows
-        depend on h; the row scaling drops out because those rows vanish at the solution.
-        """
-        s, h, layout = self.structure, self.piece_durations, self.layout
-        pieces, joints = layout.num_pieces, coefficients.shape[2]
-        x = coefficients.reshape(pieces * W, joints)
-        residual = np.zeros((pieces * W, pieces, joints))
-        scaled = s.piece >= 0
-        # an entry's unscaled value carries h_own^-m: its derivative is -m/h_own times it
-        np.add.at(residual, (s.row[scaled], s.piece[scaled]),
-                  (-s.order[scaled] / h[s.piece[scaled]] * self.values[scaled])[:, None]
-                  * x[s.col[scaled]])
-        boundary = self._boundary_values(start, end)
-        np.add.at(residual, (s.boundary_row, s.boundary_piece),
-                  -(s.boundary_order / h[s.boundary_piece])[:, None] * boundary)
-        # dx/dh_piece = -A^{-1} dR/dh_piece, then chain rule to segment durations
-        solved, info = lapack.dgbtrs(self._lu, s.lower, s.upper,
-                                     -residual.reshape(pieces * W, -1), self._pivots)
-        per_piece = solved.reshape(pieces, W, pieces, joints) * layout.fraction[:, None]
-        num_segments = int(layout.segment[-1]) + 1
-        by_segment = np.zeros((num_segments, pieces * W * joints))
-        np.add.at(by_segment, layout.segment, np.moveaxis(per_piece, 2, 0).reshape(pieces, -1))
-        return np.moveaxis(by_segment.reshape(num_segments, pieces, W, joints), 0, 2)
-
     def duration_gradients(self, coefficients: np.ndarray, start, end, cotangents: np.ndarray,
                            joints: np.ndarray) -> np.ndarray:
         """Gradients by segment duration of C linear functionals of the coefficients, (C, S).
 
         Functional c is Σ_{p,i} cotangents[c, p, i] · coefficients[p, i, joints[c]], with
-        cotangents (C, P, W) and joints (C,). The adjoint of ``duration_sensitivity``
-        (same result, contracted): one transposed solve per functional instead of one solve
-        per (piece, joint) and no (P, W, S, J) array, for when few functionals are needed.
+        cotangents (C, P, W) and joints (C,). Implicit differentiation of A(h) x = b(h)
+        in adjoint form: one transposed solve per functional with the same factorization.
+        Only continuity rows and imposed-derivative rows depend on h; the rows' scaling
+        drops out because those rows vanish at the solution.
         """
         s, h, layout = self.structure, self.piece_durations, self.layout
         groups = _residual_groups(layout)
         adjoint, info = lapack.dgbtrs(self._lu, s.lower, s.upper,
                                       cotangents.reshape(len(joints), -1).T, self._pivots, trans=1)
-        # dR/dh_piece as in duration_sensitivity, summed per (row, piece) first:
-        # an entry's derivative is -m/h_own times its value
+        # dR/dh_piece summed per (row, piece): an entry's unscaled value carries
+        # h_own^-m, so its derivative is -m/h_own times the entry
         x = coefficients.reshape(layout.num_pieces * W, -1)
         scaled = s.piece >= 0
         weight = -s.order[scaled] / h[s.piece[scaled]] * self.values[scaled]

@@ -29,15 +29,15 @@ def as_positions(positions) -> np.ndarray:
     return array
 
 
-def as_durations(durations, num_segments: int) -> np.ndarray:
+def as_durations(durations, num_segments: int, field: str = "durations") -> np.ndarray:
     """Segment durations as a (num_segments,) array of positive seconds."""
-    array = as_float_array(durations, "durations")
+    array = as_float_array(durations, field)
     if array.shape != (num_segments,):
         raise PlanningError(
-            f"durations: need {num_segments} segment durations for {num_segments + 1} "
+            f"{field}: need {num_segments} segment durations for {num_segments + 1} "
             f"via points, got shape {array.shape}")
     if np.any(array <= 0):
-        raise PlanningError(f"durations: must be positive, got {array.min():g}")
+        raise PlanningError(f"{field}: must be positive, got {array.min():g}")
     return array
 
 

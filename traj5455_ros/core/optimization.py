@@ -13,6 +13,15 @@ followed: scaled objective, chord-length start scaled in closed form onto the li
 one BLAS thread, several starts when the boundary state is not rest. On long sequences
 SLSQP sees only the largest ratios (``_ConstraintSlots``): its QP grows as constraints ×
 variables², and that subset gave the same optimum at a fraction of the cost.
+
+From a moving boundary state (a splice) the feasible timings are a narrow set: the
+segment next to the moving end fits only near the duration in which the imposed motion
+reaches its via point. Starts scaled along the chord direction alone found no timing
+for 3 % of the states taken from running plans (whose own remaining timing is feasible)
+and a slower one than the running plan's for 5 % (of 564); fitting that segment's
+duration first (``_boundary_starts``) found one at least as fast for all of them. A
+caller's timing (``initial_durations``, e.g. the running plan's remaining one) is one
+more start. Displacements below ``motion_tolerance`` count as no motion.
 """
 
 from __future__ import annotations
@@ -29,6 +38,7 @@ from .assembly import FALLING, W, System
 from .boundary import BoundaryState
 from .costs import Cost, make_cost
 from .errors import InfeasibleError, PlanningError
+from .inputs import as_durations
 from .interpolation import boundary_derivatives, check_points
 from .limits import QUANTITIES, Limits
 from .methods import Method, get_method
@@ -38,6 +48,8 @@ from .trajectory import Trajectory
 # Accepted excess of an exact peak over its limit, relative: far below any physical
 # meaning, far above the rounding of the peaks themselves.
 FEASIBILITY_TOLERANCE = 1e-12
+# The peak ratio of a timing too extreme to solve: far outside the limits, still finite.
+_UNSOLVED_RATIO = 1e6
 # A plan without motion is exact with any timing; this per-segment duration keeps
 # every piece well defined for a streamer while costing nothing noticeable.
 TRIVIAL_SEGMENT_DURATION = 1e-3
@@ -50,10 +62,36 @@ _FTOL = 1e-7
 # ~3.6 per variable on jerk-bound sequences; beyond the cap SLSQP only crawls along a
 # switch of the binding peak, within ~1e-5 of its final value).
 _BASE_ITERATIONS, _ITERATIONS_PER_VARIABLE = 100, 3
+# From a start outside the limits, the runs that got inside took at most 38 iterations
+# (p99 23, of 159 in scans of splices), while some hopeless ones ran to the full cap.
+_INFEASIBLE_START_ITERATIONS = 50
 # Factors scanned around the start when the boundary state is not rest (the feasible
 # timings can form a window there).
 _WINDOW_FACTORS = np.geomspace(1 / 50, 50, 41)
 _DISTINCT_SCALE = 4     # scanned factors apart (a factor 2.2) for a second infeasible start
+# The segment next to a moving end (see _boundary_starts): its duration scanned as these
+# factors of its rest-scaled chord timing (down to where the imposed motion reaches a via
+# point a few milliseconds ahead; a scan half as fine missed narrow dips), the first dip
+# refined; the other segments then scaled by _FIT_FACTORS to the edge of the limits, or,
+# when no factor fits, tried as they are and at _MOVING_SHARE of them.
+_SEGMENT_FACTORS = np.geomspace(1e-4, 10, 71)
+_DIP_POINTS, _DIP_LEVELS = 9, 7     # a dip's bracket (a factor 1.4) narrowed to ~2e-5
+_FIT_FACTORS = np.geomspace(1 / 4, 16, 13)
+_MOVING_SHARE = 0.5
+# Window and fit edges: the gap between a feasible and an infeasible scanned factor
+# narrowed by scans of _EDGE_POINTS, _EDGE_LEVELS times (to 1/512 of it).
+_EDGE_POINTS, _EDGE_LEVELS = 9, 3
+# Restoring a point SLSQP left a hair (at most _PROJECTION_REACH, relative) outside the
+# limits: ratios above 1 - _NEAR_ACTIVE take part and end at 1 - _PROJECTION_MARGIN (the
+# linearization error of such a step is far below the margin).
+_NEAR_ACTIVE = 1e-6
+_PROJECTION_MARGIN = 1e-10
+_PROJECTION_STEPS = 3
+_PROJECTION_REACH = 1e-3
+_PROJECTION_MAX_STEP = 0.1      # in log duration: beyond it the step is no longer a hair
+# A displacement a joint covers at its limits within this time counts as no motion
+# (see motion_tolerance).
+NEGLIGIBLE_MOTION_TIME = 1e-9   # s
 _ORDERS = np.arange(1, 4)
 # How far (as a factor) SLSQP may move a duration from its start when the ends move.
 _LOG_BOUND = np.log(1e3)
@@ -102,6 +140,38 @@ def _blas_controller():
     return ThreadpoolController()
 
 
+def solve_timing(problem: "TimingProblem", durations: np.ndarray, start: np.ndarray,
+                 end: np.ndarray) -> tuple[System, np.ndarray] | None:
+    """The factored system and the coefficients (P, W, J) of one timing, or None when it
+    is too extreme to solve (a wild trial step may overflow), which counts as far outside
+    the limits."""
+    try:
+        with np.errstate(all="ignore"):
+            system = System(problem.layout, durations)
+            coefficients = system.solve(problem.points, start, end)
+    except PlanningError:
+        return None
+    return (system, coefficients) if np.all(np.isfinite(coefficients)) else None
+
+
+def scan_ratios(problem: "TimingProblem", timings: np.ndarray) -> np.ndarray:
+    """(K, 3, P, J) exact peak / limit ratios of K timings (K, S) with the problem's own
+    boundary state, through one piece_peaks call (its per-call overhead, not the
+    arithmetic, dominates at planner sizes: a scan costs ~5x less than point by point)."""
+    layout = problem.layout
+    pieces, joints = layout.num_pieces, problem.num_joints
+    solved = [solve_timing(problem, durations, problem.start, problem.end)
+              for durations in timings]
+    ok = np.array([entry is not None for entry in solved])
+    ratios = np.full((len(timings), 3, pieces, joints), _UNSOLVED_RATIO)
+    if ok.any():
+        values, _ = piece_peaks(np.concatenate([entry[1] for entry in solved if entry]),
+                                (timings[ok][:, layout.segment] * layout.fraction).ravel())
+        ratios[ok] = np.moveaxis(values.reshape(3, -1, pieces, joints), 1, 0) \
+            / problem.limits[:, None, :]
+    return ratios
+
+
 class TimingPoint:
     """The trajectory of one timing and what the optimizer needs of it, computed once.
 
@@ -119,21 +189,15 @@ class TimingPoint:
         layout = problem.layout
         self.piece_durations = durations[layout.segment] * layout.fraction
         shape = (3, layout.num_pieces, problem.num_joints)
-        try:
-            with np.errstate(all="ignore"):     # a wild trial step may overflow: see below
-                self.system = System(layout, durations)
-                self.coefficients = self.system.solve(problem.points, self.start, self.end)
-            solved = np.all(np.isfinite(self.coefficients))
-        except PlanningError:
-            solved = False
-        if solved:
+        solved = solve_timing(problem, durations, self.start, self.end)
+        if solved is not None:
+            self.system, self.coefficients = solved
             values, self.locations = piece_peaks(self.coefficients, self.piece_durations)
             self.ratios = values / problem.limits[:, None, :]
         else:
-            # a timing too extreme to solve counts as far outside the limits
             self.system = None
             self.coefficients = np.zeros((layout.num_pieces, W, problem.num_joints))
-            self.ratios, self.locations = np.full(shape, 1e6), np.zeros(shape)
+            self.ratios, self.locations = np.full(shape, _UNSOLVED_RATIO), np.zeros(shape)
         self.max_ratio = float(self.ratios.max())
         self.constraint_ids: np.ndarray | None = None    # set by the optimizer's slots
         self._jacobians: tuple | None = None
@@ -326,6 +390,11 @@ class _Run:
     converged: bool
 
 
+def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
+    cap = _BASE_ITERATIONS + _ITERATIONS_PER_VARIABLE * num_variables
+    return cap if start.feasible else min(cap, _INFEASIBLE_START_ITERATIONS)
+
+
 def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> _Run:
     """SLSQP from ``start``, keeping the best feasible point it evaluated on the way."""
     scale = start.objective
@@ -363,16 +432,35 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> _Run:
                       method="SLSQP", bounds=problem.bounds(start),
                       constraints={"type": "ineq", "fun": constraints,
                                    "jac": constraint_jacobian},
-                      options={"maxiter": _BASE_ITERATIONS + _ITERATIONS_PER_VARIABLE * len(z0),
+                      options={"maxiter": _iteration_cap(start, len(z0)),
                                "ftol": _FTOL})
     return _Run(visit(result.x), best[0] if best else None, int(result.nit),
                 bool(result.success))
 
 
+def motion_tolerance(limits: np.ndarray) -> np.ndarray:
+    """(J,) the largest displacement of a joint that counts as no motion: what the joint
+    covers at its limits within NEGLIGIBLE_MOTION_TIME, min(V·τ, A·τ², J·τ³).
+
+    Why a tolerance: planned as motion, a displacement d takes about (d/J)^(1/3), e.g.
+    1e-104 s for d = 2.2e-313, and its peaks come from subnormal numbers that have lost
+    their precision (such a request once came back as a 4.4e60 s "optimal" plan). Below
+    the tolerance a joint could not move measurably in any controller period; the
+    trajectory still passes through the given points exactly (nothing is clamped).
+    """
+    return np.min(limits * NEGLIGIBLE_MOTION_TIME ** _ORDERS[:, None], axis=0)
+
+
+def displacements(points: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """(S, J) |displacement| of each segment and joint, 0 where it is no motion."""
+    distance = np.abs(np.diff(points, axis=0))
+    return np.where(distance > motion_tolerance(limits), distance, 0.0)
+
+
 def chord_timing(points: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """(S,) relative segment durations: per segment, the slowest joint's rough time to
     cover its displacement alone at each limit; idle segments get a share of the median."""
-    distance = np.abs(np.diff(points, axis=0))                       # (S, J)
+    distance = displacements(points, limits)                         # (S, J)
     rough = np.maximum.reduce([distance / limits[0], np.sqrt(distance / limits[1]),
                                np.cbrt(distance / limits[2])]).max(axis=1)
     moving = rough[rough > 0]
@@ -440,100 +528,210 @@ def check_boundary_feasible(start: np.ndarray, end: np.ndarray, limits: np.ndarr
 
 
 def _feasible_step(point: TimingPoint) -> TimingPoint | None:
-    """A feasible point by uniform time scaling of a (slightly) infeasible one.
+    """A feasible point close to a (slightly) infeasible one, or None.
 
-    From rest to rest, or with a free cycle state scaled along, the scaling is closed
-    form. An imposed boundary state does not scale, so there nearby factors are tried on
-    the true interpolant, the smallest change first.
+    From rest to rest, or with a free cycle state scaled along, uniform time scaling is
+    closed form. An imposed boundary state does not scale, and next to it a duration
+    often fits only within a narrow band (``_boundary_starts``), so there a Newton step
+    puts the nearly active peak ratios just inside the limits instead.
     """
     if point.feasible:
         return point
     problem = point.problem
-    if problem.at_rest or problem.free_cycle_state:
-        factor = rest_scale(point.ratios)
-        for _ in range(4):      # a few ulps more if rounding left the peak a hair above
-            candidate = scaled(point, factor)
-            if candidate.feasible:
-                return candidate
-            factor *= 1 + 1e-12
-        return None
-    previous = 0.0
-    for step in np.geomspace(1e-10, 0.3, 24):
-        for sign in (-1.0, 1.0):        # shorter first: the cheaper direction for time
-            candidate = scaled(point, np.exp(sign * step))
-            if candidate.feasible:
-                return _bisect_scale(point, sign, previous, step, candidate)
-        previous = step
+    if not (problem.at_rest or problem.free_cycle_state):
+        return _projected(point)
+    factor = rest_scale(point.ratios)
+    for _ in range(4):      # a few ulps more if rounding left the peak a hair above
+        candidate = scaled(point, factor)
+        if candidate.feasible:
+            return candidate
+        factor *= 1 + 1e-12
     return None
 
 
-def _bisect_scale(point: TimingPoint, sign: float, infeasible: float, feasible: float,
-                  candidate: TimingPoint) -> TimingPoint:
-    """The feasible scaling exp(sign·t) closest to the infeasible side, t in between."""
-    for _ in range(30):
-        middle = 0.5 * (infeasible + feasible)
-        trial = scaled(point, np.exp(sign * middle))
-        if trial.feasible:
-            feasible, candidate = middle, trial
-        else:
-            infeasible = middle
-        if feasible - infeasible <= 1e-3 * feasible:
-            break
-    return candidate
+def _projected(point: TimingPoint) -> TimingPoint | None:
+    """The least change of the variables that sets every ratio above 1 − _NEAR_ACTIVE to
+    1 − _PROJECTION_MARGIN, linearized, repeated a few times; None if still outside or
+    too far outside for a linear step."""
+    problem = point.problem
+    for _ in range(_PROJECTION_STEPS):
+        if point.max_ratio > 1 + _PROJECTION_REACH:    # not a hair: no linear step
+            return None
+        ratios = point.ratios.ravel()
+        ids = np.flatnonzero(ratios > 1 - _NEAR_ACTIVE)
+        target = np.minimum(ratios[ids], 1 - _PROJECTION_MARGIN)
+        step = np.linalg.lstsq(problem.constraint_jacobian(point, ids), target - ratios[ids],
+                               rcond=None)[0]
+        if not np.all(np.abs(step) <= _PROJECTION_MAX_STEP):    # a degenerate linearization
+            return None
+        point = problem.point(problem.variables(point) + step)
+        if point.feasible:
+            return point
+    return None
 
 
-def _starts(problem: TimingProblem, shape: TimingPoint) -> tuple[list[TimingPoint], TimingPoint]:
+def _starts(problem: TimingProblem, shape: TimingPoint, initial: TimingPoint | None = None
+            ) -> tuple[list[TimingPoint], TimingPoint]:
     """Starting points, and the least-violating point seen (for error messages).
 
     From rest (and for a free cycle state, which starts at rest): the chord timing scaled
-    onto the limits (feasible, one limit binding). Otherwise the feasible factors along the
-    chord direction form a window, which may hold more than one local minimum: start at
-    its lower edge, at its (geometric) middle, and at the scanned factor farthest inside
-    the limits when that is another point.
+    onto the limits (feasible, one limit binding). With an imposed moving state the
+    feasible timings form a narrow, oddly shaped set, possibly with several local minima;
+    two kinds of start look for it (``_window_starts``, ``_boundary_starts``).
+    ``initial`` (the caller's timing) is one more start when it is feasible.
     """
     at_rest = np.zeros_like(problem.limits)     # the closed form's reference
     reference = rest_scale(TimingPoint(problem, shape.durations, at_rest).ratios)
     if problem.at_rest or problem.free_cycle_state:
-        start = scaled(shape, reference)
-        return [start], start
-    if reference == 0:      # no displacement: only the boundary state sets the time scale
-        reference = boundary_time_scale(problem.start, problem.end, problem.limits) \
-            / shape.durations.mean()
-    log_factors = np.log(reference * _WINDOW_FACTORS)
-    scanned = [scaled(shape, np.exp(f)) for f in log_factors]
-    ratios = np.array([p.max_ratio for p in scanned])
-    least = scanned[int(np.argmin(ratios))]
-    feasible = ratios <= 1
-    if not feasible.any():
-        # SLSQP may still find a way in: from the closest factor, and from the closest
-        # one on a clearly different time scale
-        far = np.abs(np.arange(len(ratios)) - int(np.argmin(ratios))) >= _DISTINCT_SCALE
-        return [least, scanned[int(np.argmin(np.where(far, ratios, np.inf)))]], least
-    first = int(np.argmax(feasible))
-    last = first + int(np.argmin(np.append(feasible[first:], False))) - 1
-    lower = _window_edge(shape, log_factors, first, first - 1)
-    upper = _window_edge(shape, log_factors, last, last + 1)
-    middle = scaled(shape, np.sqrt(lower[0] * upper[0]))
-    starts = [lower[1], middle] + ([least] if least is not scanned[first] else [])
+        starts = [scaled(shape, reference)]
+        least = starts[0]
+    else:
+        if not displacements(problem.points, problem.limits).any():
+            # no motion: only the boundary state sets the time scale
+            reference = boundary_time_scale(problem.start, problem.end, problem.limits) \
+                / shape.durations.mean()
+        starts, least = _window_starts(shape, reference)
+        boundary = _boundary_starts(scaled(shape, reference))
+        starts += boundary
+        least = min([least, *boundary], key=lambda p: p.max_ratio)
+    if initial is not None and initial.feasible:
+        starts.append(initial)
     return starts, least
 
 
-def _window_edge(shape: TimingPoint, log_factors: np.ndarray, inside: int,
-                 outside: int) -> tuple[float, TimingPoint]:
-    """(factor, point) at the window's edge between a feasible scanned factor and its
-    infeasible neighbour, bisected in log factor; the scanned one at the scan's end."""
-    if not 0 <= outside < len(log_factors):
-        factor = float(np.exp(log_factors[inside]))
-        return factor, scaled(shape, factor)
-    good, bad = log_factors[inside], log_factors[outside]
-    point = scaled(shape, np.exp(good))
-    for _ in range(12):
-        trial = scaled(shape, np.exp(0.5 * (good + bad)))
-        if trial.max_ratio <= 1:
-            good, point = 0.5 * (good + bad), trial
+def _window_starts(shape: TimingPoint, reference: float) -> tuple[list[TimingPoint],
+                                                                  TimingPoint]:
+    """Starts along the chord direction, and the least-violating of its scanned factors.
+
+    The feasible factors form a window, which may hold more than one local minimum: start
+    at its lower edge, at its (geometric) middle, and at the scanned factor farthest
+    inside the limits when that is another point.
+    """
+    problem = shape.problem
+
+    def timings(log_factors: np.ndarray) -> np.ndarray:
+        return shape.durations * np.exp(log_factors)[:, None]
+
+    def point(log_factor: float) -> TimingPoint:
+        return TimingPoint(problem, timings(np.array([log_factor]))[0])
+
+    logs = np.log(reference * _WINDOW_FACTORS)
+    worst = scan_ratios(problem, timings(logs)).max(axis=(1, 2, 3))
+    closest = int(np.argmin(worst))
+    least = point(logs[closest])
+    feasible = worst <= 1 + FEASIBILITY_TOLERANCE
+    if not feasible.any():
+        # SLSQP may still find a way in: from the closest factor, and from the closest
+        # one on a clearly different time scale
+        far = np.abs(np.arange(len(worst)) - closest) >= _DISTINCT_SCALE
+        return [least, point(logs[int(np.argmin(np.where(far, worst, np.inf)))])], least
+    first = int(np.argmax(feasible))
+    last = first + int(np.argmin(np.append(feasible[first:], False))) - 1
+    lower = _edge(problem, timings, logs, first, first - 1)
+    upper = _edge(problem, timings, logs, last, last + 1)
+    starts = [point(lower), point(0.5 * (lower + upper))]
+    return starts + ([least] if closest != first else []), least
+
+
+def _edge(problem: TimingProblem, timings, logs: np.ndarray, inside: int, outside: int
+          ) -> float:
+    """The log factor at the edge of the limits between a feasible scanned one
+    (``inside``) and its infeasible neighbour, within 1/(_EDGE_POINTS - 1)^_EDGE_LEVELS of
+    their gap; the scanned one at the scan's end. ``timings`` maps log factors (K,) to
+    durations (K, S)."""
+    if not 0 <= outside < len(logs):
+        return float(logs[inside])
+    good, bad = logs[inside], logs[outside]
+    for _ in range(_EDGE_LEVELS):
+        trial = np.linspace(bad, good, _EDGE_POINTS)[1:-1]
+        within = scan_ratios(problem, timings(trial)).max(axis=(1, 2, 3)) \
+            <= 1 + FEASIBILITY_TOLERANCE
+        if within.any():
+            # the feasible trial nearest the infeasible side
+            nearest = int(np.argmax(within))
+            good, bad = trial[nearest], (trial[nearest - 1] if nearest else bad)
         else:
-            bad = 0.5 * (good + bad)
-    return float(np.exp(good)), point
+            bad = trial[-1]
+    return float(good)
+
+
+def _boundary_starts(base: TimingPoint) -> list[TimingPoint]:
+    """Starts whose segment next to each moving end fits the imposed state.
+
+    That segment's polynomial starts (or ends) with the imposed derivatives, so its peaks
+    stay bounded only for durations near where the imposed motion alone would reach the
+    next via point: a dip, often narrower than a few per cent, in the segment's peak
+    ratio over its duration (later dips are motions that overshoot and turn around, the
+    window starts' domain). A uniform factor rarely hits it. From the rest-scaled chord
+    timing ``base``: fit that duration alone (``_segment_dip``), then scale the other
+    segments to fit the limits (``_fit_others``).
+    """
+    problem = base.problem
+    count = problem.num_segments
+    moving = sorted({k for k, state in ((0, problem.start), (count - 1, problem.end))
+                     if np.any(state)})
+    durations = base.durations
+    for segment in moving:
+        durations = _segment_dip(problem, durations, segment)
+    if len(moving) == 2:
+        # the first fit assumed the end segment's base duration, and both shape the via
+        # points between them: fit the start segment again to the end segment's choice
+        durations = _segment_dip(problem, durations, moving[0])
+    return _fit_others(problem, durations, ~np.isin(np.arange(count), moving))
+
+
+def _segment_dip(problem: TimingProblem, durations: np.ndarray, segment: int
+                 ) -> np.ndarray:
+    """A copy of ``durations`` (S,) with ``segment``'s duration at the first (shortest)
+    local minimum of that segment's own peak ratio on a log scan, refined on finer scans
+    of its bracket."""
+    pieces = problem.layout.segment == segment
+
+    def worst(logs: np.ndarray) -> np.ndarray:
+        trial = np.repeat(durations[None], len(logs), axis=0)
+        trial[:, segment] = np.exp(logs)
+        return scan_ratios(problem, trial)[:, :, pieces].max(axis=(1, 2, 3))
+
+    logs = np.log(durations[segment] * _SEGMENT_FACTORS)
+    values = worst(logs)
+    padded = np.concatenate([[np.inf], values, [np.inf]])
+    # the first point that neither neighbour undercuts (the first of a plateau)
+    dips = np.flatnonzero((padded[1:-1] < padded[:-2]) & (padded[1:-1] <= padded[2:]))
+    dip = int(dips[0]) if len(dips) else int(np.argmin(values))
+    low, high = logs[max(dip - 1, 0)], logs[min(dip + 1, len(logs) - 1)]
+    for _ in range(_DIP_LEVELS):
+        trial = np.linspace(low, high, _DIP_POINTS)
+        best = int(np.argmin(worst(trial)))
+        low, high = trial[max(best - 1, 0)], trial[min(best + 1, _DIP_POINTS - 1)]
+    fitted = durations.copy()
+    fitted[segment] = np.exp(trial[best])
+    return fitted
+
+
+def _fit_others(problem: TimingProblem, durations: np.ndarray, others: np.ndarray
+                ) -> list[TimingPoint]:
+    """Starts from ``durations`` (S,): the segments where ``others`` is True scaled by the
+    smallest factor of a scan, refined to the edge, that keeps every peak within the
+    limits. If no factor does, two: ``durations`` as they are, and with those segments
+    scaled by _MOVING_SHARE (a joint already moving covers them faster than the
+    rest-scaled chord timing assumes; the least-violating factor, in contrast, tended to
+    lie in a slower basin).
+    """
+    point = TimingPoint(problem, durations)
+    if not others.any() or point.feasible:
+        return [point]
+
+    def timings(log_factors: np.ndarray) -> np.ndarray:
+        return np.where(others, durations * np.exp(log_factors)[:, None], durations)
+
+    logs = np.log(_FIT_FACTORS)
+    feasible = scan_ratios(problem, timings(logs)).max(axis=(1, 2, 3)) \
+        <= 1 + FEASIBILITY_TOLERANCE
+    if not feasible.any():
+        return [point, TimingPoint(problem, timings(np.log([_MOVING_SHARE]))[0])]
+    first = int(np.argmax(feasible))
+    return [TimingPoint(problem, timings(np.array([_edge(problem, timings, logs, first,
+                                                         first - 1)]))[0])]
 
 
 def infeasible_message(point: TimingPoint, context: str) -> str:
@@ -546,13 +744,18 @@ def infeasible_message(point: TimingPoint, context: str) -> str:
             f"{limit:g} (the closest timing found reaches {reached:g})")
 
 
-def optimize_timing(problem: TimingProblem, context: str = "limits"
-                    ) -> tuple[TimingPoint, int, bool]:
-    """The best feasible point over all starts: (point, SLSQP iterations, converged)."""
+def optimize_timing(problem: TimingProblem, context: str = "limits",
+                    initial: np.ndarray | None = None) -> tuple[TimingPoint, int, bool]:
+    """The best feasible point over all starts: (point, SLSQP iterations, converged).
+
+    ``initial`` (S,): durations to start from as well, if they are feasible; the result
+    is then never worse by the cost than they are.
+    """
     # a free cycle state starts at rest
     state = np.zeros_like(problem.limits) if problem.free_cycle_state else None
     shape = TimingPoint(problem, chord_timing(problem.points, problem.limits), state)
-    starts, least = _starts(problem, shape)
+    starts, least = _starts(problem, shape,
+                            None if initial is None else TimingPoint(problem, initial, state))
     found, iterations = [], 0
     for start in starts:
         run = solve_slsqp(problem, start)
@@ -571,14 +774,19 @@ def optimize_timing(problem: TimingProblem, context: str = "limits"
 
 def plan_min_time(positions, limits: Limits, method: str = "5455",
                   start: BoundaryState = BoundaryState(), end: BoundaryState = BoundaryState(),
-                  cost: str = "time", **cost_options) -> Plan:
+                  cost: str = "time", *, initial_durations: np.ndarray | None = None,
+                  **cost_options) -> Plan:
     """The timing of ``method`` through ``positions`` that minimizes ``cost`` within ``limits``.
 
     positions: (N, J) or (N,) via points. ``cost``: "time" (Σh), "time_jerk"
     (time_weight·Σh + jerk_weight·∫‖jerk‖² dt) or "time_energy" (acceleration instead of
-    jerk, weight ``energy_weight``); weights default to 1. The returned trajectory's exact
-    peaks are within the limits. Raises PlanningError for bad input and InfeasibleError,
-    naming the joint and the quantity, when no timing satisfies the limits.
+    jerk, weight ``energy_weight``); weights default to 1. ``initial_durations`` (N-1,)
+    positive seconds, optional: a timing to start from as well (e.g. the running plan's
+    remaining one when splicing); if it is within the limits the plan is never worse by
+    ``cost``, otherwise it is ignored. A joint displacement below ``motion_tolerance``
+    counts as no motion. The returned trajectory's exact peaks are within the limits.
+    Raises PlanningError for bad input and InfeasibleError, naming the joint and the
+    quantity, when no timing satisfies the limits.
     """
     clock = time.perf_counter()
     spec = get_method(method)
@@ -588,14 +796,16 @@ def plan_min_time(positions, limits: Limits, method: str = "5455",
     table = limits.per_joint(points.shape[1])
     start_state, end_state = boundary_derivatives(spec, points.shape[1], start, end)
     objective = make_cost(cost, cost_options)
+    initial = None if initial_durations is None else \
+        as_durations(initial_durations, len(points) - 1, "initial_durations")
     check_boundary_feasible(start_state, end_state, table)
     problem = TimingProblem(spec, points, table, start_state, end_state, objective)
     with single_blas_thread():
-        if problem.at_rest and not np.ptp(points, axis=0).any():
+        if problem.at_rest and not displacements(points, table).any():
             point = TimingPoint(problem, np.full(problem.num_segments, TRIVIAL_SEGMENT_DURATION))
             iterations, status = 0, "trivial"
         else:
-            point, iterations, converged = optimize_timing(problem)
+            point, iterations, converged = optimize_timing(problem, initial=initial)
             status = "optimal" if converged else "not_converged"
     trajectory = point.trajectory()
     return Plan(trajectory=trajectory, durations=trajectory.durations,

@@ -39,7 +39,9 @@ class PlanningJob:
 
     ``positions`` (N, J) with the start position first; ``durations`` (N-1,) the user's
     timing or None for minimum time; ``limits`` (3, J); ``start_time`` the clock time the
-    motion begins; ``may_stop_first``: a spliced minimum-time request may go via a stop.
+    motion begins; ``may_stop_first``: a spliced minimum-time request may go via a stop;
+    ``initial_durations`` (N-1,): a timing for minimum-time planning to start from as
+    well (the running plan's remaining one), or None.
     """
 
     request_id: int
@@ -56,6 +58,7 @@ class PlanningJob:
     cost_options: dict = field(default_factory=dict)
     may_stop_first: bool = False
     attempt: int = 0
+    initial_durations: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -108,9 +111,10 @@ def _user_timing(job: PlanningJob) -> Trajectory:
     return trajectory
 
 
-def _minimum_time(job: PlanningJob, positions: np.ndarray, start: BoundaryState):
+def _minimum_time(job: PlanningJob, positions: np.ndarray, start: BoundaryState,
+                  initial_durations: np.ndarray | None = None):
     return plan_min_time(positions, Limits(*job.limits), job.method, start, job.end,
-                         job.cost, **job.cost_options)
+                         job.cost, initial_durations=initial_durations, **job.cost_options)
 
 
 def _plan_motion(job: PlanningJob) -> PlannedMotion:
@@ -119,7 +123,7 @@ def _plan_motion(job: PlanningJob) -> PlannedMotion:
         trajectory, splice, iterations, status = _user_timing(job), DIRECT, 0, "user timing"
     else:
         try:
-            plan = _minimum_time(job, job.positions, job.start)
+            plan = _minimum_time(job, job.positions, job.start, job.initial_durations)
             splice = DIRECT
         except InfeasibleError:
             if not job.may_stop_first:

@@ -51,11 +51,14 @@ _RECENT = 8
 
 @dataclass(frozen=True)
 class StartState:
-    """A motion's start: clock ``time``, ``state`` (4, J) pos/vel/acc/jerk, its ``source``."""
+    """A motion's start: clock ``time``, ``state`` (4, J) pos/vel/acc/jerk, its ``source``;
+    ``remaining_durations`` (R,) the running plan's timing from ``time`` on (see
+    ``remaining_durations``), None when the start is not on a running plan."""
 
     time: float
     state: np.ndarray
     source: str
+    remaining_durations: np.ndarray | None = None
 
     @property
     def position(self) -> np.ndarray:
@@ -83,7 +86,8 @@ def start_state(timeline: Timeline, measured: np.ndarray | None, request: Reques
     """Where a motion planned now begins (see the module docstring for the sources)."""
     if timeline.is_moving(now):
         splice_time = now + lead
-        return StartState(splice_time, timeline.state(splice_time), RUNNING_PLAN)
+        return StartState(splice_time, timeline.state(splice_time), RUNNING_PLAN,
+                          remaining_durations(timeline, splice_time))
     start = request.start or BoundaryState()
     derivatives = start.derivatives(request.positions.shape[1], "start")
     if measured is not None:
@@ -95,6 +99,17 @@ def start_state(timeline: Timeline, measured: np.ndarray | None, request: Reques
         else:
             position, source = request.positions[0], REQUEST
     return StartState(now, np.vstack([position, derivatives]), source)
+
+
+def remaining_durations(timeline: Timeline, t: float) -> np.ndarray | None:
+    """(R,) the trajectory running at clock time t, timed from t: the time to its next via
+    point, then its later segment durations; None when nothing runs at t."""
+    segment = timeline.segment_at(t)
+    if segment is None:
+        return None
+    local = t - segment.start_time
+    breakpoints = segment.trajectory.breakpoints
+    return np.diff(np.append(local, breakpoints[breakpoints > local]))
 
 
 def join(request: Request, start: StartState,
@@ -123,12 +138,21 @@ def join(request: Request, start: StartState,
 
 def planning_job(request_id: int, request: Request, start: StartState,
                  parameters: PlannerParameters, attempt: int = 0) -> PlanningJob:
-    """The job that plans ``request`` from ``start`` with the current parameters."""
+    """The job that plans ``request`` from ``start`` with the current parameters.
+
+    A minimum-time request with as many segments as the running plan has left gets that
+    timing as a warm start: a request that resends the remaining via points then plans
+    no worse, by its cost, than the motion it replaces whenever that timing fits the
+    limits (the core ignores a timing that does not).
+    """
     positions, durations = join(request, start, parameters.start_tolerance)
+    remaining = start.remaining_durations
+    fits = durations is None and remaining is not None and len(remaining) == len(positions) - 1
     return PlanningJob(
         request_id=request_id, joint_names=parameters.joint_names, positions=positions,
         durations=durations, start=BoundaryState(*start.state[1:]), end=request.end,
         start_time=start.time, start_source=start.source, limits=parameters.limit_table,
         method=parameters.method, cost=parameters.cost,
         cost_options=parameters.cost_options,
-        may_stop_first=start.source == RUNNING_PLAN and durations is None, attempt=attempt)
+        may_stop_first=start.source == RUNNING_PLAN and durations is None, attempt=attempt,
+        initial_durations=remaining if fits else None)
