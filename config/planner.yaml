@@ -11,7 +11,7 @@ traj5455_planner:
     max_velocity: [0.225]           # m/s (the paper's Table 1)
     max_acceleration: [2.4]         # m/s^2
     max_jerk: [2.4]                 # m/s^3
-    method: '5455'                  # 5455, 545, 5555 or bspl5j (quoted: a string)
+    method: '5455'                  # 5455, 545, 5555, bspl5j; 434, 445, spl3j from rest only (quoted)
     cost: 'time'                    # time, time_jerk or time_energy
     time_weight: 1.0
     jerk_weight: 1.0

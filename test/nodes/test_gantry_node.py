@@ -1,40 +1,27 @@
 """The gantry simulator, send_via_points and the demo launch over real ROS 2.
 
 Skipped where rclpy is not installed. The nodes run as subprocesses (as ``ros2 run``
-would start them) and a probe node in this process watches their topics. DDS stays on
-loopback, in a domain of this module's own: the probe's context is initialized with it
-and every subprocess gets it in its environment.
+would start them) and a probe node in this process watches their topics, all in a
+domain of this module's own.
 """
 
-import os
-import signal
 import subprocess
 import sys
-import threading
-import time
 
 import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-DOMAIN = 100 + os.getpid() % 50
-LOOPBACK = {
-    "RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp",
-    "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-    "CYCLONEDDS_URI": "<CycloneDDS><Domain><General><Interfaces>"
-                      "<NetworkInterface name=\"lo\"/></Interfaces></General></Domain></CycloneDDS>",
-}
-# read when the middleware starts, which is after this module is imported
-os.environ.update(LOOPBACK)
-
 from geometry_msgs.msg import AccelStamped  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
-TIMEOUT = 20.0
+from node_processes import NodeProcesses  # noqa: E402
+from ros_environment import (TIMEOUT, Session, domain_id,  # noqa: E402
+                             package_environment, wait_for)
+
+DOMAIN = domain_id(__name__)
 STEP_NS = 5_000_000         # the gantry's default 200 Hz
 # a short rest-to-rest case (~1 s at the planner's default limits)
 CASE = """\
@@ -46,52 +33,11 @@ limits: {velocity: 0.225, acceleration: 2.4, jerk: 2.4}
 TARGET = [0.04, 0.0, 0.01]
 
 
-def environment() -> dict:
-    return {**os.environ, **LOOPBACK, "ROS_DOMAIN_ID": str(DOMAIN), "PYTHONUNBUFFERED": "1"}
-
-
-def start(*command: str) -> subprocess.Popen:
-    """A process in a session of its own, so SIGINT reaches it as Ctrl-C would."""
-    return subprocess.Popen(list(command), env=environment(), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
-
-
-def module(name: str, *ros_arguments: str) -> subprocess.Popen:
-    return start(sys.executable, "-m", f"traj5455_ros.nodes.{name}", "--ros-args",
-                 *ros_arguments)
-
-
-def interrupt(process: subprocess.Popen, group: bool = True) -> tuple[int, str]:
-    """SIGINT (to its process group, as Ctrl-C; or to the process alone), then the exit
-    status and everything it printed."""
-    if process.poll() is None:
-        if group:
-            os.killpg(process.pid, signal.SIGINT)
-        else:
-            process.send_signal(signal.SIGINT)
-    try:
-        output, _ = process.communicate(timeout=TIMEOUT)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        output, _ = process.communicate()
-        pytest.fail(f"{process.args} ignored SIGINT:\n{output}")
-    return process.returncode, output
-
-
-def wait_for(condition, timeout=TIMEOUT) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 class Probe:
     """Records joint_states and the end-effector acceleration; publishes commands."""
 
-    def __init__(self, context: Context):
-        self.node = rclpy.create_node("gantry_probe", context=context)
+    def __init__(self, session: Session):
+        self.node = session.node("gantry_probe")
         self.states: list[JointState] = []
         self.accelerations: list[AccelStamped] = []
         self.node.create_subscription(JointState, "/joint_states", self.states.append, 100)
@@ -117,22 +63,27 @@ class Probe:
 
 @pytest.fixture
 def probe():
-    context = Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
-    probe = Probe(context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(probe.node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    yield probe
-    executor.shutdown()
-    probe.node.destroy_node()
-    rclpy.try_shutdown(context=context)
-    spinner.join(timeout=TIMEOUT)
+    session = Session(DOMAIN)
+    yield Probe(session)
+    session.close()
 
 
-def test_gantry_follows_commands_by_name_and_ignores_unusable_ones(probe):
-    gantry = module("gantry_node", "-p", "initial_positions:=[0.1, 0.2, 0.3]")
+@pytest.fixture
+def processes():
+    started = NodeProcesses(DOMAIN)
+    yield started
+    started.close()
+
+
+def send_via_points(*arguments: str, timeout: float = 2 * TIMEOUT):
+    """Run send_via_points to its end (stdout and stderr apart); killed on a timeout."""
+    return subprocess.run([sys.executable, "-m", "traj5455_ros.nodes.send_via_points",
+                           *arguments], env=package_environment(DOMAIN), capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def test_gantry_follows_commands_by_name_and_ignores_unusable_ones(probe, processes):
+    gantry = processes.module("gantry_node", "-p", "initial_positions:=[0.1, 0.2, 0.3]")
     try:
         assert wait_for(lambda: probe.near([0.1, 0.2, 0.3], 0.0)), "no joint_states"
         assert wait_for(lambda: probe.commands.get_subscription_count() > 0)
@@ -145,7 +96,7 @@ def test_gantry_follows_commands_by_name_and_ignores_unusable_ones(probe):
         probe.command(["z", "x", "y"], [0.25, 0.15, 0.2])     # any order
         assert wait_for(lambda: probe.near([0.15, 0.2, 0.25], 1e-6))
     finally:
-        code, output = interrupt(gantry)
+        code, output = gantry.interrupt()
     assert code == 0 and "Traceback" not in output, output
     assert "ignoring a command: joint_names: unknown joint 'q'" in output
     states = list(probe.states)
@@ -158,25 +109,22 @@ def test_gantry_follows_commands_by_name_and_ignores_unusable_ones(probe):
     assert any(abs(a.accel.linear.z) > 0 for a in probe.accelerations)   # the move to 0.25
 
 
-def test_a_bad_parameter_is_one_line_and_exit_1():
-    gantry = module("gantry_node", "-p", "masses:=[1.0, 2.0]")
-    output, _ = gantry.communicate(timeout=TIMEOUT)
-    assert gantry.returncode == 1
+def test_a_bad_parameter_is_one_line_and_exit_1(processes):
+    code, output = processes.module("gantry_node", "-p", "masses:=[1.0, 2.0]").finish()
+    assert code == 1
     assert output.strip().splitlines()[-1] == \
         "traj5455_gantry: masses: need one value for all joints or one per joint (3), got 2"
 
 
-def test_send_via_points_drives_planner_and_gantry_to_the_last_via_point(probe, tmp_path):
+def test_send_via_points_drives_planner_and_gantry_to_the_last_via_point(probe, processes,
+                                                                         tmp_path):
     case = tmp_path / "short.yaml"
     case.write_text(CASE, encoding="utf-8")
-    planner = module("planner_node", "-p", "worker:=thread")
-    gantry = module("gantry_node")
+    planner = processes.module("planner_node", "-p", "worker:=thread")
+    gantry = processes.module("gantry_node")
     try:
         assert wait_for(lambda: probe.near([0.0, 0.0, 0.0], 0.0)), "no joint_states"
-        sent = subprocess.run(
-            [sys.executable, "-m", "traj5455_ros.nodes.send_via_points", str(case),
-             "--timeout", str(TIMEOUT)], env=environment(), capture_output=True, text=True,
-            timeout=2 * TIMEOUT)
+        sent = send_via_points(str(case), "--timeout", str(TIMEOUT))
         assert sent.returncode == 0, sent.stdout + sent.stderr
         lines = sent.stdout.splitlines()
         assert lines[0] == "sending short: 3 via points"
@@ -184,7 +132,7 @@ def test_send_via_points_drives_planner_and_gantry_to_the_last_via_point(probe, 
         assert lines[-1] == "request 1: completed"
         assert wait_for(lambda: probe.near(TARGET, 1e-6)), probe.position()
     finally:
-        results = [interrupt(process) for process in (planner, gantry)]
+        results = [process.interrupt() for process in (planner, gantry)]
     for code, output in results:
         assert code == 0 and "Traceback" not in output, output
 
@@ -192,10 +140,7 @@ def test_send_via_points_drives_planner_and_gantry_to_the_last_via_point(probe, 
 def test_send_via_points_without_a_planner_gives_up_after_the_timeout(tmp_path):
     case = tmp_path / "short.yaml"
     case.write_text(CASE, encoding="utf-8")
-    sent = subprocess.run(
-        [sys.executable, "-m", "traj5455_ros.nodes.send_via_points", str(case), "--planner",
-         "nobody", "--timeout", "1.0"], env=environment(), capture_output=True, text=True,
-        timeout=TIMEOUT)
+    sent = send_via_points(str(case), "--planner", "nobody", "--timeout", "1.0")
     assert sent.returncode == 1
     assert sent.stderr.strip() == ("send_via_points: no planner at /nobody within --timeout "
                                    "(1 s): nobody reads its via_points or writes its outcome")
@@ -204,9 +149,7 @@ def test_send_via_points_without_a_planner_gives_up_after_the_timeout(tmp_path):
 def test_send_via_points_refuses_a_case_it_cannot_send(tmp_path):
     case = tmp_path / "jerk.yaml"
     case.write_text(CASE + "end: {jerk: 0.1}\n", encoding="utf-8")
-    sent = subprocess.run([sys.executable, "-m", "traj5455_ros.nodes.send_via_points",
-                           str(case)], env=environment(), capture_output=True, text=True,
-                          timeout=TIMEOUT)
+    sent = send_via_points(str(case))
     assert sent.returncode == 2 and sent.stdout == ""
     assert "end.jerk: a planner request carries velocities and accelerations only" in sent.stderr
 
@@ -227,21 +170,22 @@ def _installed() -> bool:
 
 @pytest.mark.skipif(not _installed(), reason="traj5455_ros is not installed in a sourced "
                     "ROS workspace (colcon build, then source install/setup.bash)")
-def test_demo_launch_brings_the_loop_up_and_shuts_down_cleanly_on_sigint(probe, tmp_path):
+def test_demo_launch_brings_the_loop_up_and_shuts_down_cleanly_on_sigint(probe, processes,
+                                                                         tmp_path):
     case = tmp_path / "short.yaml"
     case.write_text(CASE, encoding="utf-8")
-    launch = start("ros2", "launch", "traj5455_ros", "gantry_demo.launch.py")
+    launch = processes.start("ros2", "launch", "traj5455_ros", "gantry_demo.launch.py")
     try:
-        assert wait_for(lambda: probe.near([0.0, 0.0, 0.0], 0.0)), "no joint_states"
-        sent = subprocess.run(["ros2", "run", "traj5455_ros", "send_via_points", str(case),
-                               "--timeout", str(TIMEOUT)], env=environment(),
-                              capture_output=True, text=True, timeout=2 * TIMEOUT)
-        assert sent.returncode == 0, sent.stdout + sent.stderr
+        assert wait_for(lambda: probe.near([0.0, 0.0, 0.0], 0.0)), \
+            f"no joint_states:\n{launch.output}"
+        code, output = processes.run("ros2", "run", "traj5455_ros", "send_via_points",
+                                     str(case), "--timeout", str(TIMEOUT))
+        assert code == 0, output
         assert wait_for(lambda: probe.near(TARGET, 1e-6)), probe.position()
     finally:
         # to launch alone: without a terminal it runs non-interactive and passes SIGINT on
         # to the nodes itself (Ctrl-C in a terminal reaches them directly instead)
-        code, output = interrupt(launch, group=False)
+        code, output = launch.interrupt(group=False)
     assert code == 0, output
     assert "Traceback" not in output, output
     assert "process has died" not in output, output

@@ -1,51 +1,37 @@
 """The planner node over real ROS 2 (skipped where rclpy is not installed).
 
-DDS stays on loopback, in a domain of its own, set before rclpy initializes.
+The node runs in this process, in a session (context, domain, executor) of this module's
+own, beside a probe node; start-up and Ctrl-C are checked on subprocesses.
 """
 
-import os
 import signal
-import subprocess
-import sys
-import threading
-import time
-from pathlib import Path
 
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-DOMAIN = str(150 + os.getpid() % 50)
-ROS_ENVIRONMENT = {
-    "RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp",
-    "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-    "ROS_DOMAIN_ID": DOMAIN,
-    "CYCLONEDDS_URI": "<CycloneDDS><Domain><General><Interfaces>"
-                      "<NetworkInterface name=\"lo\"/>"
-                      "</Interfaces></General></Domain></CycloneDDS>",
-}
-os.environ.update(ROS_ENVIRONMENT)
-
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
-from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
+from node_processes import NodeProcesses  # noqa: E402
+from ros_environment import TIMEOUT, Session, domain_id, wait_for  # noqa: E402
 from traj5455_ros.nodes.planner_node import PlannerNode  # noqa: E402
 from traj5455_ros.runtime.parameters import SPECS  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
+DOMAIN = domain_id(__name__)
 SHORT_PATH = [0.0, 0.0, 0.0, 0.01, 0.005, 0.0, 0.02, 0.01, 0.0]    # 3 x 3, ~0.5 s
-TIMEOUT = 10.0
+PLANNER_TOPICS = ("/traj5455_planner/joint_trajectory", "/traj5455_planner/outcome",
+                  "/diagnostics")
 
 
 class Probe:
     """A client node recording what the planner publishes."""
 
-    def __init__(self):
-        self.node = rclpy.create_node("planner_probe")
+    def __init__(self, session):
+        self.node = session.node("planner_probe")
         self.stream, self.plans, self.outcomes, self.diagnostics = [], [], [], []
         self.node.create_subscription(JointTrajectory, "/traj5455_planner/joint_trajectory",
                                       self.stream.append, 100)
@@ -69,35 +55,29 @@ class Probe:
                 for status in self.outcomes]
 
 
-def wait_for(condition, timeout=TIMEOUT):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 @pytest.fixture(scope="module")
 def ros():
-    rclpy.init()
-    planner = PlannerNode(parameter_overrides=[
-        Parameter("worker", value="thread"), Parameter("via_points", value=SHORT_PATH)])
-    probe = Probe()
-    executor = MultiThreadedExecutor(num_threads=4)
-    executor.add_node(planner)
-    executor.add_node(probe.node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    assert probe.plan.wait_for_service(timeout_sec=TIMEOUT)
-    assert wait_for(lambda: probe.requests.get_subscription_count() > 0)
-    yield planner, probe
-    executor.shutdown()
-    planner.close()
-    planner.destroy_node()
-    probe.node.destroy_node()
-    rclpy.try_shutdown()
-    spinner.join(timeout=TIMEOUT)
+    session = Session(DOMAIN)
+    planner = session.add(PlannerNode(context=session.context, parameter_overrides=[
+        Parameter("worker", value="thread"), Parameter("via_points", value=SHORT_PATH)]))
+    probe = Probe(session)
+    try:
+        # both ways matched before a test publishes: what nobody hears yet is lost
+        assert probe.plan.wait_for_service(timeout_sec=TIMEOUT)
+        assert wait_for(lambda: probe.requests.get_subscription_count() > 0)
+        assert wait_for(lambda: all(probe.node.count_publishers(topic) > 0
+                                    for topic in PLANNER_TOPICS))
+        yield planner, probe
+    finally:
+        planner.close()         # first, as main() does
+        session.close()
+
+
+@pytest.fixture
+def processes():
+    started = NodeProcesses(DOMAIN)
+    yield started
+    started.close()
 
 
 def call(client):
@@ -163,26 +143,18 @@ def test_bad_request_is_rejected_and_cancel_stops(ros):
     assert wait_for(lambda: "cancelled" in [w for w, _ in probe.words()[before + 1:]])
 
 
-def run_node(arguments, interrupt_after):
-    environment = {**os.environ, **ROS_ENVIRONMENT,
-                   "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    process = subprocess.Popen(
-        [sys.executable, "-m", "traj5455_ros.nodes.planner_node", "--ros-args", *arguments],
-        env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if interrupt_after is not None:
-        time.sleep(interrupt_after)
-        process.send_signal(signal.SIGINT)
-    output, errors = process.communicate(timeout=30)
-    return process.returncode, output + errors
-
-
-def test_ctrl_c_exits_cleanly_with_the_process_worker():
-    code, output = run_node(["-p", "worker:=process"], interrupt_after=3.0)
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_ctrl_c_and_sigterm_exit_cleanly_with_the_process_worker(processes, signum):
+    planner = processes.module("planner_node", "-p", "worker:=process")
+    assert planner.wait_for_output("streaming at 100 Hz"), planner.output
+    # at once, the moment most likely to catch the executor mid-way; to the node alone:
+    # its worker process ignores SIGINT only once it has started
+    code, output = planner.interrupt(group=False, signum=signum)
     assert code == 0, output
-    assert "Traceback" not in output and "streaming at 100 Hz" in output
+    assert "Traceback" not in output
 
 
-def test_unusable_parameters_exit_with_a_message_not_a_traceback():
-    code, output = run_node(["-p", "max_velocity:=[0.1, 0.2]"], interrupt_after=None)
+def test_unusable_parameters_exit_with_a_message_not_a_traceback(processes):
+    code, output = processes.module("planner_node", "-p", "max_velocity:=[0.1, 0.2]").finish()
     assert code == 1
     assert "max_velocity: need one value or 3" in output and "Traceback" not in output

@@ -20,7 +20,7 @@ from traj5455_ros.runtime.closed_loop import SETTLE_TIME, ClosedLoopError, Inlin
 from traj5455_ros.runtime.execution_metrics import execution_metrics
 from traj5455_ros.runtime.gantry_parameters import GantryNodeParameters
 from traj5455_ros.runtime.outcome import Outcome
-from traj5455_ros.runtime.parameters import PlannerParameters
+from traj5455_ros.runtime.parameters import ParameterError, PlannerParameters
 from traj5455_ros.runtime.stop import plan_stop
 from traj5455_ros.share import config_file
 
@@ -190,3 +190,15 @@ def test_inline_executor_runs_at_once_and_keeps_errors_in_the_future():
     assert executor.submit(lambda x, y=1: x + y, 2, y=3).result() == 5
     future = executor.submit(lambda: 1 / 0)
     assert future.done() and isinstance(future.exception(), ZeroDivisionError)
+
+
+def test_every_method_runs_and_an_unknown_one_is_refused_naming_the_parameter():
+    case = parse_case(SMALL)
+    setup = case_setup(case)
+    for method in ("434", "445", "545"):
+        run = run_closed_loop(case_request(case), setup.planner, setup.gantry.make_model(),
+                              setup.gantry.joint_names, method=method)
+        assert run.outcome is Outcome.COMPLETED and run.method == method
+    with pytest.raises(ParameterError, match="method: '4345' is not one of"):
+        run_closed_loop(case_request(case), setup.planner, setup.gantry.make_model(),
+                        setup.gantry.joint_names, method="4345")

@@ -6,11 +6,12 @@ from dataclasses import fields
 import numpy as np
 import pytest
 
+from readme_tables import readme_table
 from traj5455_ros.runtime.gantry_model import GantryParameters
 from traj5455_ros.runtime.gantry_parameters import GANTRY_PARAMETERS, SPECS, \
-    GantryNodeParameters, markdown_table
+    GantryNodeParameters
 from traj5455_ros.runtime.node_parameter_file import load_node_parameters
-from traj5455_ros.runtime.parameters import ParameterError
+from traj5455_ros.runtime.parameters import ParameterError, markdown_table
 from traj5455_ros.share import config_file
 
 
@@ -88,5 +89,10 @@ def test_bad_values_name_the_parameter(values, problem):
 
 
 def test_markdown_table_has_a_row_per_parameter():
-    rows = markdown_table().splitlines()[2:]
+    rows = markdown_table(GANTRY_PARAMETERS).splitlines()[2:]
     assert [row.split("`")[1] for row in rows] == [spec.name for spec in GANTRY_PARAMETERS]
+
+
+def test_readme_table_matches_the_declaration():
+    assert readme_table("gantry", "traj5455_ros.runtime.gantry_parameters") == \
+        markdown_table(GANTRY_PARAMETERS)

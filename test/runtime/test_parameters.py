@@ -2,17 +2,17 @@
 README's table, and a catalog of bad values."""
 
 import re
-from pathlib import Path
 
 import pytest
 import yaml
 
-from traj5455_ros.runtime.parameters import (PLANNER_PARAMETERS, SPECS, ParameterError,
-                                             PlannerParameters, markdown_table)
+from readme_tables import readme_table
+from traj5455_ros.core.methods import METHODS
+from traj5455_ros.runtime.parameters import (PLANNER_PARAMETERS, REST_ONLY_METHODS,
+                                             SPECS, SPLICE_METHODS, ParameterError,
+                                             ParameterSpec, PlannerParameters,
+                                             markdown_table)
 from traj5455_ros.share import config_file
-
-ROOT = Path(__file__).resolve().parents[2]
-README_BEGIN, README_END = "<!-- planner-parameters:begin -->", "<!-- planner-parameters:end -->"
 
 
 def ros_type_matches(kind, value):
@@ -56,18 +56,34 @@ def test_defaults_are_valid_and_ros_typed():
 
 
 def test_readme_table_matches_the_declaration():
-    text = (ROOT / "README.md").read_text()
-    if README_BEGIN not in text:
-        pytest.skip("README.md has no planner parameter table yet (paste "
-                    "`python3 -m traj5455_ros.runtime.parameters` between "
-                    f"{README_BEGIN} and {README_END})")
-    table = text.split(README_BEGIN, 1)[1].split(README_END, 1)[0].strip()
-    assert table == markdown_table()
+    assert readme_table("planner", "traj5455_ros.runtime.parameters") == \
+        markdown_table(PLANNER_PARAMETERS)
 
 
 def test_markdown_table_has_one_row_per_parameter():
-    rows = markdown_table().splitlines()[2:]
+    rows = markdown_table(PLANNER_PARAMETERS).splitlines()[2:]
     assert [re.match(r"\| `(\w+)`", row).group(1) for row in rows] == list(SPECS)
+
+
+def test_markdown_table_renders_any_specs_in_their_order():
+    specs = (ParameterSpec("b", "integer", 3, "Bee", minimum=1, maximum=9, read_only=True),
+             ParameterSpec("a", "string[]", [], "Ay", choices=("u", "v")))
+    assert markdown_table(specs).splitlines() == [
+        "| parameter | type | default | range / choices | description |",
+        "|---|---|---|---|---|",
+        "| `b` | integer | `3` | in [1, 9]; read-only (set at start-up) | Bee |",
+        "| `a` | string[] | `[]` | one of u, v | Ay |"]
+
+
+def test_every_method_is_accepted_and_the_description_says_which_splice():
+    # the methods that impose v, a and j at the start (methods.py, 5455-method.md)
+    assert SPLICE_METHODS == ("5455", "545", "5555", "bspl5j")
+    assert REST_ONLY_METHODS == ("434", "445", "spl3j")
+    for method in METHODS:
+        assert PlannerParameters.from_values({"method": method}).method == method
+    description = SPECS["method"].description
+    assert f"{', '.join(SPLICE_METHODS)} impose the start jerk" in description
+    assert f"{', '.join(REST_ONLY_METHODS)} (comparison methods) do not" in description
 
 
 BAD_VALUES = [
@@ -78,7 +94,8 @@ BAD_VALUES = [
     ({"max_velocity": [1.0, 2.0]}, "max_velocity: need one value or 3"),
     ({"max_acceleration": [0.0]}, "max_acceleration[0]: 0 is outside"),
     ({"max_jerk": [float("nan")]}, "max_jerk[0]: must be finite"),
-    ({"method": "434"}, "method: '434' is not one of 5455, 545, 5555, bspl5j"),
+    ({"method": "4345"}, "method: '4345' is not one of 5455, 545, 5555, 434, 445, spl3j, "
+                         "bspl5j"),
     ({"cost": "energy"}, "cost: 'energy' is not one of"),
     ({"publish_rate": 0.5}, "publish_rate: 0.5 is outside [1, 1000]"),
     ({"publish_rate": True}, "publish_rate: must be a number"),

@@ -14,7 +14,7 @@ import pytest
 from traj5455_ros.core.errors import InfeasibleError
 from traj5455_ros.runtime.job import DIRECT, VIA_STOP
 from traj5455_ros.runtime.outcome import FINAL, Level, Outcome
-from traj5455_ros.runtime.parameters import PlannerParameters
+from traj5455_ros.runtime.parameters import REST_ONLY_METHODS, PlannerParameters
 from traj5455_ros.runtime.planner import Planner
 from traj5455_ros.runtime.request import PointData, RequestData
 from traj5455_ros.runtime.splice import MAX_ATTEMPTS
@@ -226,6 +226,32 @@ def test_a_request_during_a_motion_is_spliced_jerk_continuously_on_the_stream(sp
     stepped[2, later] += 0.01 * limits[2].min() * (times[later] - splice)[:, None]
     left, right = (one_sided(times, stepped, splice, side) for side in (-1, 1))
     assert np.abs(left[3] - right[3]).max() > 5e-3 * limits[2].min()
+    assert_each_request_ends_once(simulation)
+
+
+@pytest.mark.parametrize("method", REST_ONLY_METHODS)
+def test_a_method_without_start_jerk_plans_from_rest_and_rejects_a_splice(method):
+    reference, simulation = Simulation(method=method), Simulation(method=method)
+    for s in (reference, simulation):
+        first = s.submit(PATH)
+        s.run(1.0)
+    during = simulation.submit(ONWARD)
+    for s in (reference, simulation):
+        s.run_until_idle()
+    assert simulation.outcomes(first) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert simulation.event(first, Outcome.PLANNED).values["method"] == method
+    assert simulation.outcomes(during) == [Outcome.REJECTED]
+    reason = simulation.event(during, Outcome.REJECTED).reason
+    assert reason.startswith(f"method: {method} cannot start from a running motion")
+    # the running motion went on as if the request had never come
+    assert len(simulation.messages) == len(reference.messages)
+    for ours, theirs in zip(simulation.messages, reference.messages):
+        assert np.array_equal(ours.positions, theirs.positions)
+    # at rest again, the same request is planned (from the last command) and runs
+    again = simulation.submit(ONWARD)
+    simulation.run_until_idle()
+    assert simulation.outcomes(again) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert np.allclose(simulation.messages[-1].positions[0], ONWARD[-1], atol=1e-12)
     assert_each_request_ends_once(simulation)
 
 

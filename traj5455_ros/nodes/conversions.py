@@ -12,6 +12,7 @@ from typing import Iterable, Sequence
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -104,10 +105,11 @@ def diagnostic_array(statuses: Iterable[DiagnosticStatus], stamp: Time) -> Diagn
     return message
 
 
-def parameter_descriptor(spec: ParameterSpec) -> ParameterDescriptor:
+def parameter_descriptor(spec: ParameterSpec, writable: bool = False) -> ParameterDescriptor:
+    """The spec's descriptor; ``writable`` drops its read-only flag (to set it once)."""
     descriptor = ParameterDescriptor(description=spec.description,
                                      additional_constraints=spec.constraints,
-                                     read_only=spec.read_only)
+                                     read_only=spec.read_only and not writable)
     if spec.kind == "double" and spec.minimum is not None:
         descriptor.floating_point_range = [FloatingPointRange(
             from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
@@ -120,14 +122,32 @@ def parameter_descriptor(spec: ParameterSpec) -> ParameterDescriptor:
 def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, object]:
     """Declare ``specs`` on ``node``; returns their values (overrides, else defaults).
 
-    A parameter with an empty default is declared by type: rclpy infers the type from
-    the default, and an empty list would become a byte array.
+    Every parameter ends up set, so that the get_parameters service answers for all of
+    them: rclpy's refuses a whole request if one parameter in it is unset, and
+    ``ros2 param dump`` then prints ``{}`` for the node. An empty default cannot be
+    declared as a value (rclpy infers the type from it: an empty list would become a
+    byte array), so such a parameter is declared by type and writable, set to [] unless
+    an override gave it a value, and only then made read-only where the spec says so
+    (call this before the node spins: nobody else can set the parameter meanwhile).
+    InvalidParameterValueException if a set-parameters callback refuses the [].
     """
+    empty = {spec.name for spec in specs if spec.default == []}
     declared = node.declare_parameters("", [
-        (spec.name, spec.default if spec.default != [] else _TYPES[spec.kind],
-         parameter_descriptor(spec)) for spec in specs])
-    return {spec.name: spec.default if parameter.type_ == Parameter.Type.NOT_SET
-            else parameter.value for spec, parameter in zip(specs, declared)}
+        (spec.name, _TYPES[spec.kind], parameter_descriptor(spec, writable=True))
+        if spec.name in empty else (spec.name, spec.default, parameter_descriptor(spec))
+        for spec in specs])
+    unset = [Parameter(spec.name, _TYPES[spec.kind], [])
+             for spec, parameter in zip(specs, declared)
+             if parameter.type_ == Parameter.Type.NOT_SET]
+    for parameter, result in zip(unset, node.set_parameters(unset)):
+        if not result.successful:
+            raise InvalidParameterValueException(parameter.name, [], result.reason)
+    for spec in specs:
+        if spec.name in empty and spec.read_only:
+            descriptor = parameter_descriptor(spec)
+            descriptor.type = _TYPES[spec.kind].value   # set_descriptor refuses NOT_SET
+            node.set_descriptor(spec.name, descriptor)
+    return {spec.name: node.get_parameter(spec.name).value for spec in specs}
 
 
 def parameter_values(parameters: Iterable[Parameter]) -> dict[str, object]:

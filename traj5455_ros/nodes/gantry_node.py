@@ -18,7 +18,7 @@ import sys
 import rclpy
 from geometry_msgs.msg import AccelStamped
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
@@ -28,6 +28,7 @@ from ..runtime.gantry_command import CommandRefused, gantry_command
 from ..runtime.gantry_parameters import GANTRY_PARAMETERS, GantryNodeParameters
 from ..runtime.parameters import ParameterError
 from ..runtime.step_clock import StepClock
+from . import spin
 from .conversions import declare_parameters
 from .gantry_conversions import LINEAR_AXES, end_effector_message, joint_state_message
 
@@ -47,8 +48,8 @@ MAX_CATCH_UP_SECONDS = 1.0
 class GantryNode(Node):
     """Holds the plant, the newest command, and the step clock."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME)
+    def __init__(self, **node_options) -> None:
+        super().__init__(NODE_NAME, **node_options)
         self.settings = GantryNodeParameters.from_values(
             declare_parameters(self, GANTRY_PARAMETERS))
         self.model = self.settings.make_model()
@@ -107,18 +108,21 @@ class GantryNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
+    spin.init(args)
     node = None
+    executor = SingleThreadedExecutor()
     try:
         node = GantryNode()
-        rclpy.spin(node)
+        executor.add_node(node)
+        spin.spin_until_interrupted(executor)
     except (ParameterError, ParameterException) as error:
         # A bad parameter is a configuration mistake: one line, no traceback.
         print(f"{NODE_NAME}: {error}", file=sys.stderr)
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+    except KeyboardInterrupt:
+        pass        # Ctrl-C while the node was being built (later ones end the spin)
     finally:
+        executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -16,8 +16,9 @@ Threads: a MultiThreadedExecutor with three callback groups — the stream timer
 one (it never waits behind another callback, and hands the publication of plans and
 outcomes to a guard condition), ``~/plan`` in another (it blocks until the plan is
 ready, up to ``PLAN_SERVICE_TIMEOUT`` s, while the stream keeps its rate), everything
-else in a third. Planning itself runs in the worker (a separate process by default),
-never on an executor thread. The runtime takes one lock for every call.
+else in a third, spun off the main thread (``spin.py``: Ctrl-C must not interrupt it).
+Planning itself runs in the worker (a separate process by default), never on an executor
+thread. The runtime takes one lock for every call.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import sys
 import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from rcl_interfaces.msg import SetParametersResult
@@ -40,7 +41,7 @@ from ..core.errors import PlanningError
 from ..runtime.outcome import Outcome
 from ..runtime.parameters import PLANNER_PARAMETERS, ParameterError, PlannerParameters
 from ..runtime.planner import Planner
-from . import conversions
+from . import conversions, spin
 
 NODE_NAME = "traj5455_planner"
 PLAN_SERVICE_TIMEOUT = 30.0     # s a ~/plan call waits for its plan
@@ -165,24 +166,27 @@ class PlannerNode(Node):
 
 
 def main(args=None) -> int:
-    """Run the node until Ctrl-C or shutdown; 1 on unusable parameters (no traceback)."""
-    rclpy.init(args=args)
+    """Run the node until Ctrl-C or SIGTERM; 1 on unusable parameters (no traceback)."""
+    spin.init(args)
     node = None
     executor = MultiThreadedExecutor(num_threads=3)
     try:
         node = PlannerNode()
         executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin.spin_until_interrupted(executor)
+    except KeyboardInterrupt:
+        pass        # Ctrl-C while the node was being built (later ones end the spin)
     except (ParameterError, InvalidParameterTypeException,
             InvalidParameterValueException) as error:
         print(f"{NODE_NAME}: {error}", file=sys.stderr)
         return 1
     finally:
+        if node is not None:
+            # first: a callback still running on an executor thread ends meanwhile
+            # (Jazzy's executor.shutdown does not wait for it)
+            node.close()
         executor.shutdown()
         if node is not None:
-            node.close()
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

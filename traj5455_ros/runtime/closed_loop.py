@@ -16,7 +16,7 @@ latency are the planner's own business and are not what this harness measures.
 from __future__ import annotations
 
 from concurrent.futures import Executor, Future
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
@@ -105,9 +105,9 @@ def run_closed_loop(request: RequestData, planner_parameters: PlannerParameters,
 
     ``gantry`` is a fresh model (its step is the gantry's state period) whose axes are
     ``gantry_joints``; the planner must plan exactly those joints. ``method`` overrides
-    the planner's method for this run — including comparison methods (spl3j, 434, 445)
-    the planner node refuses because they cannot splice onto a moving start: a run plans
-    one request from rest, so nothing is ever spliced.
+    the planner's method for this run (validated as the parameter; ParameterError): any
+    method of ``core.methods.METHODS``, the comparison methods included, since a run
+    plans one request from rest.
     """
     if set(gantry_joints) != set(planner_parameters.joint_names):
         raise ClosedLoopError(
@@ -117,8 +117,7 @@ def run_closed_loop(request: RequestData, planner_parameters: PlannerParameters,
         raise ClosedLoopError(f"gantry_joints: {len(gantry_joints)} names for a gantry of "
                               f"{gantry.num_axes} axes")
     if method is not None:
-        # replace() bypasses the splice-method check of from_values on purpose (see above)
-        planner_parameters = replace(planner_parameters, method=method)
+        planner_parameters = planner_parameters.replace({"method": method})
     planner = Planner(planner_parameters, PlanningWorker(InlineExecutor))
     try:
         return _run(planner, request, gantry, tuple(gantry_joints), settle_time, timeout)

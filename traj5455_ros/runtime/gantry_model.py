@@ -293,7 +293,7 @@ class GantryModel:
         x0 = _as_float_array("initial_positions", initial_positions)
         if x0.ndim != 1:
             raise GantryParameterError(
-                f"initial_positions: must be a 1-D sequence with one value per axis, got a scalar"
+                "initial_positions: must be a 1-D sequence with one value per axis, got a scalar"
             )
         if not np.all(np.isfinite(x0)):
             j = int(np.flatnonzero(~np.isfinite(x0))[0])

@@ -18,7 +18,7 @@ from typing import Mapping
 import numpy as np
 
 from .gantry_model import GantryModel, GantryParameterError, GantryParameters
-from .parameters import ParameterError, ParameterSpec
+from .parameters import ParameterError, ParameterSpec, markdown_table
 
 _PHYSICS = GantryParameters()
 _POSITIVE = dict(minimum=1e-9, maximum=1e9)
@@ -178,14 +178,5 @@ class GantryNodeParameters:
             raise ParameterError(str(error)) from None
 
 
-def markdown_table() -> str:
-    """The README's table of gantry simulator parameters."""
-    rows = ["| parameter | type | default | range / choices | description |",
-            "|---|---|---|---|---|"]
-    for spec in GANTRY_PARAMETERS:
-        rows.append(f"| `{spec.name}` | {spec.kind} | `{spec.default!r}` | "
-                    f"{spec.constraints} | {spec.description} |")
-    return "\n".join(rows)
-
 if __name__ == "__main__":
-    print(markdown_table())
+    print(markdown_table(GANTRY_PARAMETERS))

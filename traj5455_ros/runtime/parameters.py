@@ -5,14 +5,16 @@ it, ``config/planner.yaml`` and the README's parameter table are checked against
 ``PlannerParameters.from_values`` validates a set of values with it (at start-up and on
 every ``ros2 param set``), naming the parameter in every error.
 
-Print the README table with ``python3 -m traj5455_ros.runtime.parameters``.
+``ParameterSpec`` and ``markdown_table`` serve every node (the gantry simulator's
+parameters are declared the same way). Print the README table with
+``python3 -m traj5455_ros.runtime.parameters``.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -21,8 +23,10 @@ from ..core.methods import METHODS
 
 # Splicing a request onto a running motion imposes the running plan's velocity,
 # acceleration and jerk at the start: only methods that take all three at the start
-# keep the stream jerk-continuous across the switch (5455, 545, 5555, bspl5j).
+# keep the stream jerk-continuous across the switch (5455, 545, 5555, bspl5j). The
+# others (the comparison methods 434, 445, spl3j) plan requests from rest only.
 SPLICE_METHODS = tuple(name for name, method in METHODS.items() if method.start_orders == 3)
+REST_ONLY_METHODS = tuple(name for name in METHODS if name not in SPLICE_METHODS)
 
 # The weight options each cost of core.costs accepts (passed to plan_min_time).
 COST_WEIGHTS = {"time": (), "time_jerk": ("time_weight", "jerk_weight"),
@@ -114,8 +118,11 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("max_jerk", "double[]", [2.4],
                   "Jerk limit per joint, or one value for all (units/s^3)", **_LIMIT_RANGE),
     ParameterSpec("method", "string", "5455",
-                  "Interpolation method; only methods that impose the start jerk can be "
-                  "spliced onto a running motion", choices=SPLICE_METHODS),
+                  f"Interpolation method. {', '.join(SPLICE_METHODS)} impose the start jerk, "
+                  f"so a request arriving during a motion is spliced onto it; "
+                  f"{', '.join(REST_ONLY_METHODS)} (comparison methods) do not: a request "
+                  f"during a motion is rejected, one from rest is planned",
+                  choices=tuple(METHODS)),
     ParameterSpec("cost", "string", "time",
                   "Cost of the timing optimization: time, time + jerk_weight * integral of "
                   "jerk^2, or time + energy_weight * integral of acceleration^2",
@@ -251,15 +258,15 @@ class PlannerParameters:
         return np.array(self.via_points, dtype=float).reshape(-1, self.num_joints)
 
 
-def markdown_table() -> str:
-    """The README's table of planner parameters."""
+def markdown_table(specs: Sequence[ParameterSpec]) -> str:
+    """A README table of a node's parameters, one row per spec in their order."""
     rows = ["| parameter | type | default | range / choices | description |",
             "|---|---|---|---|---|"]
-    for spec in PLANNER_PARAMETERS:
+    for spec in specs:
         rows.append(f"| `{spec.name}` | {spec.kind} | `{spec.default!r}` | "
                     f"{spec.constraints} | {spec.description} |")
     return "\n".join(rows)
 
 
 if __name__ == "__main__":
-    print(markdown_table())
+    print(markdown_table(PLANNER_PARAMETERS))

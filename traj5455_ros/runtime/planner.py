@@ -7,6 +7,9 @@ caller passes ``now`` to every call, so simulated time drives it exactly like a 
 
 Data flows one way: request → validation (request.py) → start state and job
 (splice.py) → planning off the caller's thread (worker.py, job.py) → timeline → stream.
+Every method of ``core.methods.METHODS`` plans from rest; a request arriving during a
+motion needs a method that imposes the start jerk (``parameters.SPLICE_METHODS``) and is
+rejected otherwise, with a reason naming ``method``.
 All public methods take one lock: node callbacks may run on several executor threads.
 """
 
@@ -22,7 +25,7 @@ import numpy as np
 from ..core.errors import PlanningError
 from .job import VIA_STOP
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
-from .parameters import PlannerParameters
+from .parameters import SPLICE_METHODS, PlannerParameters
 from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
                      planning_job, start_state)
@@ -47,6 +50,21 @@ class Status:
 
 def _numbers(values) -> str:
     return ", ".join(f"{v:.6g}" for v in np.ravel(values))
+
+
+def _check_splice_method(method: str) -> None:
+    """PlanningError unless ``method`` can start from a running plan's state.
+
+    A spliced start imposes the running plan's jerk. The core refuses a nonzero one for
+    a method without a start jerk condition, naming ``start.jerk`` — a field the request
+    never set — so the reason here names the parameter to change instead, whatever the
+    jerk at the splice happens to be.
+    """
+    if method not in SPLICE_METHODS:
+        raise PlanningError(
+            f"method: {method} cannot start from a running motion (it does not impose the "
+            f"start jerk; {', '.join(SPLICE_METHODS)} do): send the request once the robot "
+            f"is at rest, or set method to one of those")
 
 
 class Planner:
@@ -238,6 +256,8 @@ class Planner:
         def build(start_now: float):
             start = start_state(self._timeline, self._supervisor.measured(start_now), request,
                                 start_now, self._lead.lead(attempt))
+            if start.source == RUNNING_PLAN:
+                _check_splice_method(self._parameters.method)
             return planning_job(request_id, request, start, self._parameters, attempt)
 
         superseded = self._worker.submit(request_id, build, now)
