@@ -15,9 +15,7 @@ from __future__ import annotations
 
 import sys
 
-import rclpy
 from geometry_msgs.msg import AccelStamped
-from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.time import Time
@@ -26,7 +24,6 @@ from trajectory_msgs.msg import JointTrajectory
 
 from ..runtime.gantry_command import CommandRefused, gantry_command
 from ..runtime.gantry_parameters import GANTRY_PARAMETERS, GantryNodeParameters
-from ..runtime.parameters import ParameterError
 from ..runtime.step_clock import StepClock
 from . import spin
 from .conversions import declare_parameters
@@ -108,25 +105,8 @@ class GantryNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    spin.init(args)
-    node = None
-    executor = SingleThreadedExecutor()
-    try:
-        node = GantryNode()
-        executor.add_node(node)
-        spin.spin_until_interrupted(executor)
-    except (ParameterError, ParameterException) as error:
-        # A bad parameter is a configuration mistake: one line, no traceback.
-        print(f"{NODE_NAME}: {error}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        pass        # Ctrl-C while the node was being built (later ones end the spin)
-    finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Run the node until Ctrl-C or SIGTERM; 1 on unusable parameters (no traceback)."""
+    return spin.run_node(NODE_NAME, GantryNode, SingleThreadedExecutor, args)
 
 
 if __name__ == "__main__":

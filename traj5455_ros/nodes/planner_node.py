@@ -25,9 +25,7 @@ from __future__ import annotations
 
 import sys
 
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
@@ -167,29 +165,8 @@ class PlannerNode(Node):
 
 def main(args=None) -> int:
     """Run the node until Ctrl-C or SIGTERM; 1 on unusable parameters (no traceback)."""
-    spin.init(args)
-    node = None
-    executor = MultiThreadedExecutor(num_threads=3)
-    try:
-        node = PlannerNode()
-        executor.add_node(node)
-        spin.spin_until_interrupted(executor)
-    except KeyboardInterrupt:
-        pass        # Ctrl-C while the node was being built (later ones end the spin)
-    except (ParameterError, InvalidParameterTypeException,
-            InvalidParameterValueException) as error:
-        print(f"{NODE_NAME}: {error}", file=sys.stderr)
-        return 1
-    finally:
-        if node is not None:
-            # first: a callback still running on an executor thread ends meanwhile
-            # (Jazzy's executor.shutdown does not wait for it)
-            node.close()
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin.run_node(NODE_NAME, PlannerNode, lambda: MultiThreadedExecutor(num_threads=3),
+                         args, before_shutdown=PlannerNode.close)
 
 
 if __name__ == "__main__":

@@ -26,12 +26,18 @@ more callback that may still run on the executor's threads while they are destro
 from __future__ import annotations
 
 import signal
+import sys
 import threading
+from typing import Callable
 
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
+
+from ..runtime.parameters import ParameterError
 
 # s between the main thread's checks for a signal: one received by another thread does
 # not end its wait, Python runs the handler at the next check
@@ -40,7 +46,10 @@ _SIGNAL_CHECK = 0.2
 
 def init(args: list[str] | None) -> None:
     """``rclpy.init`` with SIGINT and SIGTERM left to Python (KeyboardInterrupt)."""
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    # SIGINT too: a process started in the background by a shell inherits it ignored,
+    # and Python then installs no handler, so ros2 launch's Ctrl-C would not reach us.
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, signal.default_int_handler)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
 
@@ -71,3 +80,35 @@ def spin_until_interrupted(executor: Executor) -> None:
     spinner.join()
     if failures:
         raise failures[0]
+
+
+def run_node(name: str, make_node: Callable[[], Node], make_executor: Callable[[], Executor],
+             args: list[str] | None, before_shutdown: Callable[[Node], None] | None = None
+             ) -> int:
+    """A node's ``main``: spin until Ctrl-C or SIGTERM (0), or 1 with one line on stderr
+    for unusable parameters, a configuration mistake rather than a crash (no traceback).
+
+    ``before_shutdown`` runs first at the end, while the executor's threads still exist,
+    so that a callback still running on one can finish (Jazzy's executor.shutdown does
+    not wait for it).
+    """
+    init(args)
+    node = None
+    executor = make_executor()
+    try:
+        node = make_node()
+        executor.add_node(node)
+        spin_until_interrupted(executor)
+    except KeyboardInterrupt:
+        pass        # Ctrl-C while the node was being built (later ones end the spin)
+    except (ParameterError, ParameterException) as error:
+        print(f"{name}: {error}", file=sys.stderr)
+        return 1
+    finally:
+        if node is not None and before_shutdown is not None:
+            before_shutdown(node)
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
