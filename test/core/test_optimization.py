@@ -110,6 +110,9 @@ def multistart_reference(points, method, start, end, rng, restarts=8):
     (6, 5, 3, "545", 0.02),
     (7, 6, 1, "434", 0.03),
     (8, 4, 2, "bspl5j", 0.03),
+    (9, 7, 2, "5555", 0.0),
+    (10, 5, 3, "5555", 0.02),
+    (11, 6, 2, "spl3j", 0.0),
 ])
 def test_plan_is_as_fast_as_a_multistart_search(seed, num_points, num_joints, method, boundary):
     rng = np.random.default_rng(seed)
