@@ -18,7 +18,8 @@ from typing import Mapping
 import numpy as np
 
 from .gantry_model import GantryModel, GantryParameterError, GantryParameters
-from .parameters import ParameterError, ParameterSpec, markdown_table
+from .parameters import (ParameterError, ParameterSpec, check_joint_names, checked_values,
+                         markdown_table)
 
 _PHYSICS = GantryParameters()
 _POSITIVE = dict(minimum=1e-9, maximum=1e9)
@@ -107,25 +108,14 @@ class GantryNodeParameters:
     @classmethod
     def from_values(cls, values: Mapping[str, object] | None = None) -> "GantryNodeParameters":
         """Defaults overridden by ``values``; ParameterError naming what is wrong."""
-        values = dict(values or {})
-        unknown = sorted(set(values) - set(SPECS))
-        if unknown:
-            raise ParameterError(f"{unknown[0]}: not a parameter of the gantry simulator")
-        parameters = cls(**{name: spec.check(values.get(name, spec.default))
-                            for name, spec in SPECS.items()})
+        parameters = cls(**checked_values(SPECS, values, "gantry simulator"))
         parameters._check_joints()
         # The model checks what is left (damping > 0, limits ordered, start inside them).
         parameters.make_model()
         return parameters
 
     def _check_joints(self) -> None:
-        if not self.joint_names:
-            raise ParameterError("joint_names: must name at least one joint")
-        for index, name in enumerate(self.joint_names):
-            if not name:
-                raise ParameterError(f"joint_names[{index}]: must not be empty")
-            if name in self.joint_names[:index]:
-                raise ParameterError(f"joint_names: {name!r} is listed twice")
+        check_joint_names(self.joint_names)
         joints = self.num_joints
         if len(self.initial_positions) != joints:
             raise ParameterError(

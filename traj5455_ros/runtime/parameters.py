@@ -167,6 +167,27 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
 SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PLANNER_PARAMETERS}
 
 
+def checked_values(specs: Mapping[str, ParameterSpec], values: Mapping[str, object] | None,
+                   node: str) -> dict:
+    """Every parameter of ``specs``: its default overridden by ``values``, each checked."""
+    values = dict(values or {})
+    unknown = sorted(set(values) - set(specs))
+    if unknown:
+        raise ParameterError(f"{unknown[0]}: not a parameter of the {node}")
+    return {name: spec.check(values.get(name, spec.default)) for name, spec in specs.items()}
+
+
+def check_joint_names(names: tuple[str, ...]) -> None:
+    """At least one joint, none empty, none twice."""
+    if not names:
+        raise ParameterError("joint_names: must name at least one joint")
+    for index, name in enumerate(names):
+        if not name:
+            raise ParameterError(f"joint_names[{index}]: must not be empty")
+        if name in names[:index]:
+            raise ParameterError(f"joint_names: {name!r} is listed twice")
+
+
 @dataclass(frozen=True)
 class PlannerParameters:
     """Validated values of every planner parameter (arrays as tuples)."""
@@ -192,13 +213,7 @@ class PlannerParameters:
     @classmethod
     def from_values(cls, values: Mapping[str, object] | None = None) -> "PlannerParameters":
         """Defaults overridden by ``values``; ParameterError naming what is wrong."""
-        values = dict(values or {})
-        unknown = sorted(set(values) - set(SPECS))
-        if unknown:
-            raise ParameterError(f"{unknown[0]}: not a parameter of the planner")
-        checked = {name: spec.check(values.get(name, spec.default))
-                   for name, spec in SPECS.items()}
-        parameters = cls(**checked)
+        parameters = cls(**checked_values(SPECS, values, "planner"))
         parameters._check_joints()
         return parameters
 
@@ -209,13 +224,7 @@ class PlannerParameters:
         return PlannerParameters.from_values(current)
 
     def _check_joints(self) -> None:
-        if not self.joint_names:
-            raise ParameterError("joint_names: must name at least one joint")
-        for index, name in enumerate(self.joint_names):
-            if not name:
-                raise ParameterError(f"joint_names[{index}]: must not be empty")
-            if name in self.joint_names[:index]:
-                raise ParameterError(f"joint_names: {name!r} is listed twice")
+        check_joint_names(self.joint_names)
         joints = len(self.joint_names)
         for name in ("max_velocity", "max_acceleration", "max_jerk"):
             if len(getattr(self, name)) not in (1, joints):
