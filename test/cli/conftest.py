@@ -17,6 +17,15 @@ class Run:
     def json(self):
         return json.loads(self.out)
 
+    def assert_one_line_error(self, code: int, *words: str) -> None:
+        """Exit ``code``, nothing on stdout, one line on stderr with ``words``, no traceback."""
+        assert self.code == code, self.err
+        assert self.out == ""
+        assert self.err.count("\n") == 1, self.err
+        for word in words:
+            assert word in self.err
+        assert "Traceback" not in self.err
+
 
 @pytest.fixture
 def cli(capsys):

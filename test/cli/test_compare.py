@@ -95,9 +95,7 @@ def test_a_method_that_cannot_plan_the_case_is_shown_as_na_with_the_reason(cli, 
 def test_no_method_planning_is_one_line_with_every_reason(cli, case_file):
     run = cli("compare", case_file(SMALL | {"start": {"jerk": 0.5}}), "--methods", "434",
               "445")
-    assert run.code == 2 and run.out == ""
-    assert run.err.count("\n") == 1
-    assert "434: start.jerk" in run.err and "445: start.jerk" in run.err
+    run.assert_one_line_error(2, "434: start.jerk", "445: start.jerk")
     infeasible = cli("compare", case_file(SMALL | {"start": {"velocity": 0.9}}, "fast.yaml"))
     assert infeasible.code == 1 and "start.velocity" in infeasible.err
 
@@ -132,12 +130,7 @@ BAD_INPUT = {
 @pytest.mark.parametrize("argv, field", BAD_INPUT.values(), ids=BAD_INPUT.keys())
 def test_bad_input_exits_2_with_one_line_naming_the_field(cli, case_file, argv, field):
     pytest.importorskip("matplotlib")
-    run = cli(*argv(case_file))
-    assert run.code == 2
-    assert run.out == ""
-    assert run.err.count("\n") == 1, run.err
-    assert field in run.err
-    assert "Traceback" not in run.err
+    cli(*argv(case_file)).assert_one_line_error(2, field)
 
 
 def test_table_and_json_agree_on_every_row(cli, pick_document):

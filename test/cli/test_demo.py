@@ -56,6 +56,4 @@ def test_demo_without_matplotlib_skips_the_figures_with_a_note(cli, tmp_path, mo
 def test_demo_out_that_is_a_file_is_one_line_naming_out(cli, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    run = cli("demo", "--out", blocker / "sub")
-    assert run.code == 2 and run.out == ""
-    assert run.err.count("\n") == 1 and "--out" in run.err and "Traceback" not in run.err
+    cli("demo", "--out", blocker / "sub").assert_one_line_error(2, "--out")

@@ -137,18 +137,14 @@ def hide_matplotlib(monkeypatch):
 def test_plot_without_matplotlib_says_how_to_install_it(cli, tmp_path, monkeypatch):
     hide_matplotlib(monkeypatch)
     run = cli("plan", PICK, "--plot", tmp_path / "p.png")
-    assert run.code == 2 and run.out == ""
-    assert run.err.count("\n") == 1
-    assert "--plot" in run.err and "pip install traj5455_ros[plot]" in run.err
+    run.assert_one_line_error(2, "--plot", "pip install traj5455_ros[plot]")
     assert not (tmp_path / "p.png").exists()
 
 
 def test_infeasible_start_state_exits_1_with_the_reason(cli, case_file):
     path = case_file(SMALL | {"start": {"velocity": [0.9, 0.0]}})
     run = cli("plan", path)
-    assert run.code == 1 and run.out == ""
-    assert run.err.count("\n") == 1
-    assert "infeasible" in run.err and "start.velocity" in run.err
+    run.assert_one_line_error(1, "infeasible", "start.velocity")
 
 
 def test_help_documents_every_option(cli):
@@ -208,12 +204,7 @@ BAD_INPUT = {
 def test_bad_input_exits_2_with_one_line_naming_the_field(cli, case_file, argv, field):
     if field == "--plot":
         pytest.importorskip("matplotlib")
-    run = cli(*argv(case_file))
-    assert run.code == 2
-    assert run.out == ""
-    assert run.err.count("\n") == 1, run.err
-    assert field in run.err
-    assert "Traceback" not in run.err
+    cli(*argv(case_file)).assert_one_line_error(2, field)
 
 
 def test_installed_entry_point_runs_in_a_subprocess():

@@ -97,10 +97,7 @@ def test_plot_draws_the_end_effector_acceleration_per_method(cli, case_file, tmp
 def test_no_method_completing_is_exit_1_with_every_reason(cli, case_file):
     run = cli("simulate", case_file(SMALL | {"end": {"velocity": 1.0}}), "--methods",
               *METHODS)
-    assert run.code == 1 and run.out == ""
-    assert run.err.count("\n") == 1
-    assert "5455: rejected:" in run.err and "spl3j: rejected:" in run.err
-    assert "beyond max_velocity" in run.err
+    run.assert_one_line_error(1, "5455: rejected:", "spl3j: rejected:", "beyond max_velocity")
 
 
 def _bad_gantry(write):
@@ -130,12 +127,7 @@ BAD_INPUT = {
 @pytest.mark.parametrize("argv, field", BAD_INPUT.values(), ids=BAD_INPUT.keys())
 def test_bad_input_exits_2_with_one_line_naming_the_field(cli, case_file, argv, field):
     pytest.importorskip("matplotlib")
-    run = cli(*argv(case_file))
-    assert run.code == 2, run.err
-    assert run.out == ""
-    assert run.err.count("\n") == 1, run.err
-    assert field in run.err
-    assert "Traceback" not in run.err
+    cli(*argv(case_file)).assert_one_line_error(2, field)
 
 
 def test_json_values_are_finite(circle_document):
