@@ -13,12 +13,13 @@ def share_directory() -> Path:
     """share/traj5455_ros of this installation (ROS, pip, pip --user) or the source tree."""
     candidates = []
     try:   # a ROS installation knows its share directory
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-        try:
-            candidates.append(Path(get_package_share_directory(PACKAGE)))
-        except PackageNotFoundError:
-            pass
-    except ImportError:
+        from ament_index_python.packages import get_package_share_directory
+        candidates.append(Path(get_package_share_directory(PACKAGE)))
+    except ImportError:       # no ament_index_python: a plain pip install
+        pass
+    except LookupError:       # ament knows no such package (PackageNotFoundError)
+        pass
+    except OSError:           # ament_index_python from pip, AMENT_PREFIX_PATH unset
         pass
     candidates += [Path(sys.prefix) / "share" / PACKAGE,
                    Path(site.getuserbase()) / "share" / PACKAGE,
