@@ -44,11 +44,11 @@ class Layout:
 
 @dataclass(frozen=True)
 class Method:
+    """A method by name: derivatives it imposes at each end, and its pieces per length."""
+
     name: str
-    summary: str
     start_orders: int
     end_orders: int
-    jerk_continuous: bool
     _pieces: Callable[[int], tuple[list, list, list]]  # segments -> degrees, splits, continuity
 
     def layout(self, num_segments: int) -> Layout:
@@ -122,22 +122,13 @@ def _bspline_pieces(degree: int, continuity: int) -> Callable[[int], tuple]:
 
 
 METHODS: dict[str, Method] = {m.name: m for m in [
-    Method("5455", "quintic, quartics, two quintics; C3; v, a, j at both ends (the paper)",
-           3, 3, True, _pieces_5455),
-    Method("545", "quintic, quartics, quintic; C3; v, a, j at start, v, a at end",
-           3, 2, True, _pieces_545),
-    Method("5555", "quintics, C4 inside, C3 at the first and last interior via points; "
-           "v, a, j at both ends (no undamped mode on long sequences)",
-           3, 3, True, _pieces_5555),
-    Method("434", "quartic, cubics, quartic; C2; v, a at both ends (Ho & Cook)",
-           2, 2, False, _pieces_434),
-    Method("445", "quartics, quintic last; C3; v, a at both ends (Petrinec & Kovacic)",
-           2, 2, True, _pieces_445),
-    Method("spl3j", "cubic spline with an extra knot in the first and last segments; C2; "
-           "v, a at both ends", 2, 2, False, _bspline_pieces(3, 2)),
-    Method("bspl5j", "quintic B-spline with an extra knot in the first and last segments; "
-           "C4; v, a, j at both ends (Gasparetto & Zanotto)", 3, 3, True,
-           _bspline_pieces(5, 4)),
+    Method("5455", 3, 3, _pieces_5455),     # quintic, quartics, two quintics (the paper)
+    Method("545", 3, 2, _pieces_545),       # quintic, quartics, quintic
+    Method("5555", 3, 3, _pieces_5555),     # quintics, C4 inside: no undamped mode
+    Method("434", 2, 2, _pieces_434),       # Ho & Cook
+    Method("445", 2, 2, _pieces_445),       # Petrinec & Kovacic
+    Method("spl3j", 2, 2, _bspline_pieces(3, 2)),
+    Method("bspl5j", 3, 3, _bspline_pieces(5, 4)),   # Gasparetto & Zanotto
 ]}
 
 
