@@ -179,7 +179,7 @@ def test_adjoint_gradients_match_finite_differences(method, num_points):
     joints = rng.integers(0, 2, 5)
 
     def functionals(h):
-        coefficients = System(layout, h).solve(positions, start, end)   # (P, W, J)
+        coefficients = System(layout, h).solve(positions, start, end)   # (P, 6, J)
         return np.einsum("cpi,pic->c", cotangents, coefficients[..., joints])
 
     step = 1e-6

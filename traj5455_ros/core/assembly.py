@@ -2,10 +2,11 @@
 
 Unknowns are each piece's coefficients in normalized time ``s = τ / h`` ∈ [0, 1]
 (``ĉ_i = c_i h^i``), so durations from milliseconds to hours give entries of order one.
-Every piece has ``W = 6`` unknowns; coefficients above a piece's degree are pinned to
-zero by a row of their own, which keeps one stride for all methods. Rows are ordered
-along the trajectory, so the matrix is banded and LAPACK's banded LU factors it in O(N);
-the matrix depends on durations only, so all joints are solved as right-hand sides.
+Every piece has ``COEFFICIENTS_PER_PIECE = 6`` unknowns; coefficients above a piece's
+degree are pinned to zero by a row of their own, which keeps one stride for all methods.
+Rows are ordered along the trajectory, so the matrix is banded and LAPACK's banded LU
+factors it in O(N); the matrix depends on durations only, so all joints are solved as
+right-hand sides.
 """
 
 from __future__ import annotations
@@ -20,11 +21,11 @@ from scipy.linalg import lapack
 from .errors import PlanningError
 from .methods import MAX_DEGREE, Layout
 
-W = MAX_DEGREE + 1
-_POWERS = np.arange(W)
+COEFFICIENTS_PER_PIECE = MAX_DEGREE + 1
+_POWERS = np.arange(COEFFICIENTS_PER_PIECE)
 # falling factorials i!/(i-m)!: the m-th derivative of s^i at s = 1, zero for i < m
-FALLING = np.array([[factorial(i) // factorial(i - m) if i >= m else 0 for i in range(W)]
-                    for m in range(W)], dtype=float)
+FALLING = np.array([[factorial(i) // factorial(i - m) if i >= m else 0 for i in _POWERS]
+                    for m in _POWERS], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,7 @@ def _structure(layout: Layout) -> _Structure:
     pieces = layout.num_pieces
     builder = _RowBuilder()
     last = pieces - 1
-    stride = np.arange(pieces) * W
+    stride = np.arange(pieces) * COEFFICIENTS_PER_PIECE
 
     # Station keys: station k is the knot before piece k (0: start, P: end); a row's
     # sub-order inside a station keeps positions first, then derivatives by order.
@@ -102,7 +103,7 @@ def _structure(layout: Layout) -> _Structure:
 
     # coefficients above a piece's degree are zero
     for p in range(pieces):
-        powers = np.arange(layout.degree[p] + 1, W)
+        powers = np.arange(layout.degree[p] + 1, COEFFICIENTS_PER_PIECE)
         if len(powers):
             builder.add(key(np.full(len(powers), p), 8 + powers), stride[p] + powers[:, None],
                         np.ones((len(powers), 1)))
@@ -113,7 +114,8 @@ def _structure(layout: Layout) -> _Structure:
     point = layout.segment[left] + 1      # via point index at a via knot
     full_row = stride[left][:, None] + _POWERS        # all coefficients of the left piece
     # via knots: the left piece ends on the point, the right piece starts on it
-    rows = builder.add(key(knots[via], 0), full_row[via], np.ones((via.sum(), W)))
+    rows = builder.add(key(knots[via], 0), full_row[via],
+                       np.ones((via.sum(), COEFFICIENTS_PER_PIECE)))
     position_rows.append(rows)
     position_points.append(point[via])
     rows = builder.add(key(knots[via], 1), stride[right[via]][:, None], [[1.0]])
@@ -123,7 +125,8 @@ def _structure(layout: Layout) -> _Structure:
     free = ~via
     builder.add(key(knots[free], 0),
                 np.hstack([full_row[free], stride[right[free]][:, None]]),
-                np.hstack([np.ones((free.sum(), W)), -np.ones((free.sum(), 1))]))
+                np.hstack([np.ones((free.sum(), COEFFICIENTS_PER_PIECE)),
+                           -np.ones((free.sum(), 1))]))
     # derivative m continuous: left piece at s = 1 equals right piece at s = 0
     for m in range(1, MAX_DEGREE):
         has = layout.continuity >= m
@@ -131,14 +134,14 @@ def _structure(layout: Layout) -> _Structure:
         if not count:
             continue
         builder.add(key(knots[has], 1 + m), full_row[has],
-                    np.broadcast_to(FALLING[m], (count, W)),
+                    np.broadcast_to(FALLING[m], (count, COEFFICIENTS_PER_PIECE)),
                     piece=left[has], other=right[has], order=m)
         builder.add(key(knots[has], 1.5 + m), stride[right[has]][:, None] + m,
                     np.full((count, 1), -factorial(m)),
                     piece=right[has], other=left[has], order=m)
 
     end_row = stride[last] + _POWERS
-    rows = builder.add(key([pieces], 0), end_row[None, :], np.ones((1, W)))
+    rows = builder.add(key([pieces], 0), end_row[None, :], np.ones((1, COEFFICIENTS_PER_PIECE)))
     position_rows.append(rows)
     position_points.append([layout.segment[last] + 1])
     for m in range(1, layout.end_orders + 1):
@@ -150,7 +153,7 @@ def _structure(layout: Layout) -> _Structure:
     # The halves have sub-orders 1+m and 1.5+m; every other key is a whole number.
     unique_keys, row_of_builder_row = np.unique(np.floor(np.concatenate(builder.keys)),
                                                 return_inverse=True)
-    n = pieces * W
+    n = pieces * COEFFICIENTS_PER_PIECE
     if len(unique_keys) != n:
         raise AssertionError(f"{len(unique_keys)} rows for {n} unknowns")
     row, col, base, piece, other, order = (np.concatenate(parts) for parts in
@@ -187,7 +190,8 @@ class System:
         self.structure = s = _structure(layout)
         self.piece_durations = durations[layout.segment] * layout.fraction
         self.values = self._values()
-        banded = np.zeros((2 * s.lower + s.upper + 1, layout.num_pieces * W))
+        banded = np.zeros((2 * s.lower + s.upper + 1,
+                           layout.num_pieces * COEFFICIENTS_PER_PIECE))
         banded.flat[_band_index(layout)] = self.values
         self._lu, self._pivots, info = lapack.dgbtrf(banded, s.lower, s.upper)
         if info != 0:
@@ -205,15 +209,15 @@ class System:
         return values
 
     def solve(self, positions: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
-        """Normalized coefficients (P, W, J) for (N, J) positions and (3, J) end states."""
+        """Normalized coefficients (P, 6, J) for (N, J) positions and (3, J) end states."""
         rhs = self.rhs(positions, start, end)
         x, info = lapack.dgbtrs(self._lu, self.structure.lower, self.structure.upper, rhs,
                                 self._pivots)
-        return x.reshape(self.layout.num_pieces, W, -1)
+        return x.reshape(self.layout.num_pieces, COEFFICIENTS_PER_PIECE, -1)
 
     def rhs(self, positions, start, end) -> np.ndarray:
         s = self.structure
-        rhs = np.zeros((self.layout.num_pieces * W, positions.shape[1]))
+        rhs = np.zeros((self.layout.num_pieces * COEFFICIENTS_PER_PIECE, positions.shape[1]))
         rhs[s.position_row] = positions[s.position_point]
         rhs[s.boundary_row] = self._boundary_values(start, end)
         return rhs
@@ -230,7 +234,7 @@ class System:
         """Gradients by segment duration of C linear functionals of the coefficients, (C, S).
 
         Functional c is Σ_{p,i} cotangents[c, p, i] · coefficients[p, i, joints[c]], with
-        cotangents (C, P, W) and joints (C,). Implicit differentiation of A(h) x = b(h)
+        cotangents (C, P, 6) and joints (C,). Implicit differentiation of A(h) x = b(h)
         in adjoint form: one transposed solve per functional with the same factorization.
         Only continuity rows and imposed-derivative rows depend on h; the rows' scaling
         drops out because those rows vanish at the solution.
@@ -241,7 +245,7 @@ class System:
                                       cotangents.reshape(len(joints), -1).T, self._pivots, trans=1)
         # dR/dh_piece summed per (row, piece): an entry's unscaled value carries
         # h_own^-m, so its derivative is -m/h_own times the entry
-        x = coefficients.reshape(layout.num_pieces * W, -1)
+        x = coefficients.reshape(layout.num_pieces * COEFFICIENTS_PER_PIECE, -1)
         scaled = s.piece >= 0
         weight = -s.order[scaled] / h[s.piece[scaled]] * self.values[scaled]
         residual = np.zeros((groups.count, x.shape[1]))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import FALLING, W
+from .assembly import COEFFICIENTS_PER_PIECE, FALLING
 from .errors import PlanningError
 from .inputs import as_float_array
 
@@ -26,8 +26,8 @@ _INTEGRANDS = {"time_jerk": (3, "jerk_weight"), "time_energy": (2, "energy_weigh
 
 
 def _gram(order: int) -> np.ndarray:
-    """Q_m (W, W): ∫_0^1 f_m(s)² ds = ĉᵀ Q_m ĉ for the m-th derivative."""
-    i = np.arange(W)
+    """Q_m (6, 6): ∫_0^1 f_m(s)² ds = ĉᵀ Q_m ĉ for the m-th derivative."""
+    i = np.arange(COEFFICIENTS_PER_PIECE)
     power = i[:, None] + i[None, :] - 2 * order + 1        # of s in the integrand, plus one
     below = (i[:, None] < order) | (i[None, :] < order)    # terms the derivative removes
     return np.where(below, 0.0, np.outer(FALLING[order], FALLING[order])
@@ -47,7 +47,7 @@ class Cost:
     order: int = 0
 
     def integral(self, normalized: np.ndarray, piece_durations: np.ndarray) -> np.ndarray:
-        """(P, J) ∫ (q^(order))² over each piece and joint; normalized is (P, W, J)."""
+        """(P, J) ∫ (q^(order))² over each piece and joint; normalized is (P, 6, J)."""
         quadratic = np.einsum("pij,ik,pkj->pj", normalized, _GRAMS[self.order], normalized)
         return quadratic / piece_durations[:, None] ** (2 * self.order - 1)
 
@@ -59,7 +59,7 @@ class Cost:
 
     def coefficient_gradient(self, normalized: np.ndarray,
                              piece_durations: np.ndarray) -> np.ndarray | None:
-        """∂ cost / ∂ ĉ at fixed durations, (P, W, J); None for time alone."""
+        """∂ cost / ∂ ĉ at fixed durations, (P, 6, J); None for time alone."""
         if not self.order:
             return None
         weighted = np.einsum("ik,pkj->pij", _GRAMS[self.order], normalized)

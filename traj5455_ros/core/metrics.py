@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import W
+from .assembly import COEFFICIENTS_PER_PIECE
 from .costs import make_cost
 from .errors import PlanningError
 from .peaks import derivative_polynomial
@@ -91,7 +91,7 @@ class TrajectoryMetrics:
 
 
 def _derivative_by_joint(trajectory: Trajectory, order: int) -> np.ndarray:
-    """(P, J, W - order) coefficients in s of the order-th derivative, times h^order."""
+    """(P, J, 6 - order) coefficients in s of the order-th derivative, times h^order."""
     return derivative_polynomial(np.moveaxis(trajectory.normalized, 1, 2), order)
 
 
@@ -100,8 +100,9 @@ def _integral(cost, trajectory: Trajectory) -> float:
 
 
 def _check_order(order: int, lowest: int) -> None:
-    if order not in range(lowest, W):
-        raise PlanningError(f"order: must be {lowest} to {W - 1}, got {order!r}")
+    if order not in range(lowest, COEFFICIENTS_PER_PIECE):
+        raise PlanningError(f"order: must be {lowest} to {COEFFICIENTS_PER_PIECE - 1}, "
+                            f"got {order!r}")
 
 
 def _piece_ends(trajectory: Trajectory, order: int) -> tuple[np.ndarray, np.ndarray]:

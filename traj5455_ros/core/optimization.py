@@ -34,7 +34,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 from scipy.optimize import minimize
 
-from .assembly import FALLING, W, System
+from .assembly import COEFFICIENTS_PER_PIECE, FALLING, System
 from .boundary import BoundaryState
 from .costs import Cost, make_cost
 from .errors import InfeasibleError, PlanningError
@@ -142,7 +142,7 @@ def _blas_controller():
 
 def solve_timing(problem: "TimingProblem", durations: np.ndarray, start: np.ndarray,
                  end: np.ndarray) -> tuple[System, np.ndarray] | None:
-    """The factored system and the coefficients (P, W, J) of one timing, or None when it
+    """The factored system and the coefficients (P, 6, J) of one timing, or None when it
     is too extreme to solve (a wild trial step may overflow), which counts as far outside
     the limits."""
     try:
@@ -196,7 +196,8 @@ class TimingPoint:
             self.ratios = values / problem.limits[:, None, :]
         else:
             self.system = None
-            self.coefficients = np.zeros((layout.num_pieces, W, problem.num_joints))
+            self.coefficients = np.zeros((layout.num_pieces, COEFFICIENTS_PER_PIECE,
+                                          problem.num_joints))
             self.ratios, self.locations = np.full(shape, _UNSOLVED_RATIO), np.zeros(shape)
         self.max_ratio = float(self.ratios.max())
         self.constraint_ids: np.ndarray | None = None    # set by the optimizer's slots
@@ -215,12 +216,12 @@ class TimingPoint:
         return self.problem.cost.value(self.coefficients, self.piece_durations)
 
     def _peak_basis(self, ids: np.ndarray) -> np.ndarray:
-        """(C, W): d ratio / d ĉ of the peak's piece and joint, at the peak's fixed
+        """(C, 6): d ratio / d ĉ of the peak's piece and joint, at the peak's fixed
         normalized location (envelope theorem)."""
         order, _, _ = np.unravel_index(ids, self.ratios.shape)
         piece, joint = self.piece_joint(ids)
         location = self.locations.ravel()[ids]
-        powers = np.arange(W) - (order + 1)[:, None]                      # i - m
+        powers = np.arange(COEFFICIENTS_PER_PIECE) - (order + 1)[:, None]    # i - m
         basis = np.where(powers >= 0, FALLING[order + 1] * location[:, None]
                          ** np.maximum(powers, 0), 0.0)
         value = np.einsum("ci,ci->c", basis, self.coefficients[piece, :, joint])
@@ -241,7 +242,7 @@ class TimingPoint:
         pieces, joints = layout.num_pieces, problem.num_joints
         piece, joint = self.piece_joint(ids)
         basis = self._peak_basis(ids)
-        cotangents = np.zeros((len(ids), pieces, W))
+        cotangents = np.zeros((len(ids), pieces, COEFFICIENTS_PER_PIECE))
         cotangents[np.arange(len(ids)), piece] = basis
         functional_joints = joint
         cost_cotangent = problem.cost.coefficient_gradient(self.coefficients, self.piece_durations)
@@ -268,7 +269,7 @@ class TimingPoint:
     def ratio_state_jacobian(self, ids: np.ndarray) -> np.ndarray:
         """d ratio[ids] / d cycle state of the constraint's own joint, (C, 3) by order."""
         # Coefficients are linear in the imposed derivatives and independent across joints:
-        # the response to a unit start and end derivative is one (P, W) column per order.
+        # the response to a unit start and end derivative is one (P, 6) column per order.
         if self.system is None:
             return np.zeros((len(ids), 3))
         zeros = np.zeros((self.problem.num_points, 3))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .assembly import FALLING, W
+from .assembly import COEFFICIENTS_PER_PIECE, FALLING
 
 # A leading coefficient this small next to the others moves the roots inside [0, 1]
 # by about as much, which changes the value at an extreme only to second order.
@@ -21,7 +21,7 @@ _BLOCK = 4096   # columns per pass of piece_peaks
 def derivative_polynomial(normalized: np.ndarray, order: int) -> np.ndarray:
     """Coefficients (low power first) in s of the order-th derivative, times h^order.
 
-    ``normalized`` is (..., W) normalized coefficients; the result is (..., W - order).
+    ``normalized`` is (..., 6) normalized coefficients; the result is (..., 6 - order).
     """
     return normalized[..., order:] * FALLING[order, order:]
 
@@ -90,7 +90,7 @@ def piece_peaks(normalized: np.ndarray,
                 piece_durations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Peak |velocity|, |acceleration|, |jerk| per piece and joint, and where they are.
 
-    ``normalized``: (P, W, J) coefficients in s = τ/h; returns values (3, P, J) in
+    ``normalized``: (P, 6, J) coefficients in s = τ/h; returns values (3, P, J) in
     physical units and locations (3, P, J) in normalized time s ∈ [0, 1].
     """
     pieces, _, joints = normalized.shape
@@ -98,11 +98,13 @@ def piece_peaks(normalized: np.ndarray,
     # Coefficient-major (K, 3·P·J): each coefficient a contiguous row and the three
     # orders side by side, so one pass of array operations serves all of them (the
     # planner calls this at every iterate, where per-call overhead dominates).
-    rows = np.ascontiguousarray(np.moveaxis(normalized, 1, 0)).reshape(W, -1)
-    poly = np.zeros((W - 1, len(ORDERS) * columns))
+    rows = np.ascontiguousarray(np.moveaxis(normalized, 1, 0)).reshape(
+        COEFFICIENTS_PER_PIECE, -1)
+    poly = np.zeros((COEFFICIENTS_PER_PIECE - 1, len(ORDERS) * columns))
     for k, order in enumerate(ORDERS):
-        poly[:W - order, k * columns:(k + 1) * columns] = rows[order:] * FALLING[order, order:, None]
-    slope = poly[1:] * np.arange(1, W - 1)[:, None]
+        poly[:COEFFICIENTS_PER_PIECE - order, k * columns:(k + 1) * columns] = (
+            rows[order:] * FALLING[order, order:, None])
+    slope = poly[1:] * np.arange(1, COEFFICIENTS_PER_PIECE - 1)[:, None]
     values = np.empty(poly.shape[1])
     locations = np.empty(poly.shape[1])
     # in blocks that stay in cache: the arithmetic is memory-bound on long trajectories

@@ -8,7 +8,7 @@ from functools import cached_property
 import numpy as np
 from scipy.interpolate import PPoly
 
-from .assembly import W
+from .assembly import COEFFICIENTS_PER_PIECE
 from .errors import PlanningError
 from .methods import Layout
 from .peaks import piece_peaks
@@ -48,8 +48,9 @@ class Trajectory:
         self.piece_durations = durations[layout.segment] * layout.fraction  # (P,)
         self.knots = np.concatenate([[0.0], np.cumsum(self.piece_durations)])  # (P+1,)
         self.knots[-1] = self.breakpoints[-1]
-        self.normalized = normalized                     # (P, W, J) coefficients in s = τ/h
-        local = normalized / self.piece_durations[:, None, None] ** np.arange(W)[:, None]
+        self.normalized = normalized                     # (P, 6, J) coefficients in s = τ/h
+        local = (normalized / self.piece_durations[:, None, None]
+                 ** np.arange(COEFFICIENTS_PER_PIECE)[:, None])
         self._ppoly = PPoly(local[:, ::-1].transpose(1, 0, 2), self.knots, extrapolate=False)
 
     @property
@@ -62,8 +63,9 @@ class Trajectory:
 
     def evaluate(self, t, derivative: int = 0) -> np.ndarray:
         """The derivative-th time derivative at times t: (len(t), J), or (J,) for scalar t."""
-        if derivative not in range(W):
-            raise PlanningError(f"derivative: must be 0 to {W - 1}, got {derivative!r}")
+        if derivative not in range(COEFFICIENTS_PER_PIECE):
+            raise PlanningError(f"derivative: must be 0 to {COEFFICIENTS_PER_PIECE - 1}, "
+                                f"got {derivative!r}")
         times = np.asarray(t, dtype=float)
         slack = _TIME_SLACK * max(1.0, self.duration)
         if not np.all((times >= -slack) & (times <= self.duration + slack)):
