@@ -6,7 +6,7 @@ import argparse
 import sys
 from dataclasses import dataclass, field
 
-from traj5455_ros.core import Trajectory, check_limits, plan_min_time, plan_repetitive
+from traj5455_ros.core import Trajectory, peak_ratios, plan_min_time, plan_repetitive
 from traj5455_ros.core.costs import COSTS
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
@@ -137,7 +137,7 @@ def document(case: Case | RepetitiveCase, planned: PlannedCase) -> dict:
         "durations": trajectory.durations,
         "peaks": {name: getattr(peaks, name) for name in QUANTITY_NAMES[1:]},
         "limits": {name: limits[order] for order, name in enumerate(QUANTITY_NAMES[1:])},
-        "peak_ratio": float(check_limits(trajectory, case.limits).max()),
+        "peak_ratio": float(peak_ratios(trajectory, case.limits).max()),
         "compute_seconds": planned.compute_seconds,
         "iterations": planned.iterations,
         "status": planned.status,

@@ -3,13 +3,14 @@
 from .boundary import BoundaryState
 from .errors import InfeasibleError, PlanningError
 from .interpolation import interpolate
-from .limits import Limits, check_limits
+from .limits import Limits, peak_ratios
 from .methods import METHODS
 from .metrics import TrajectoryMetrics, trajectory_metrics
 from .optimization import Plan, plan_min_time
 from .repetitive import RepetitivePlan, plan_repetitive
 from .trajectory import Peaks, Trajectory
 
-__all__ = ["BoundaryState", "InfeasibleError", "Limits", "check_limits", "METHODS", "Peaks", "PlanningError",
+__all__ = ["BoundaryState", "InfeasibleError", "Limits", "peak_ratios", "METHODS", "Peaks",
+           "PlanningError",
            "Trajectory", "interpolate", "TrajectoryMetrics", "trajectory_metrics",
            "Plan", "plan_min_time", "RepetitivePlan", "plan_repetitive"]

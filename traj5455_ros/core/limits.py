@@ -31,6 +31,6 @@ class Limits:
         return table
 
 
-def check_limits(trajectory: Trajectory, limits: Limits) -> np.ndarray:
+def peak_ratios(trajectory: Trajectory, limits: Limits) -> np.ndarray:
     """(3, J) exact peak / limit ratios (velocity, acceleration, jerk); ≤ 1 is within."""
     return trajectory.peaks().as_array() / limits.per_joint(trajectory.num_joints)
