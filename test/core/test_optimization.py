@@ -46,7 +46,7 @@ def assert_valid_plan(plan, points, start=np.zeros(3), end=np.zeros(3), limits=P
     for time, state, orders in ((0.0, start, trajectory.layout.start_orders),
                                 (trajectory.duration, end, trajectory.layout.end_orders)):
         expected = np.broadcast_to(np.reshape(state, (3, -1)), (3, trajectory.num_joints))
-        np.testing.assert_allclose(trajectory.state(time)[1:1 + orders], expected[:orders],
+        np.testing.assert_allclose(trajectory.kinematics(time)[1:1 + orders], expected[:orders],
                                    atol=1e-9 * scale)
     np.testing.assert_allclose(plan.durations, trajectory.durations)
     assert plan.total_time == pytest.approx(plan.durations.sum(), rel=1e-12)
@@ -295,7 +295,7 @@ def running():
 def remainder(trajectory, points, t):
     """The running plan from time t on: its state there (4, J), the via points still
     ahead with that state's position first, and the durations it takes between them."""
-    state = trajectory.state(t)
+    state = trajectory.kinematics(t)
     ahead = trajectory.breakpoints > t
     return (state, np.vstack([state[0], points[ahead]]),
             np.diff(np.append(t, trajectory.breakpoints[ahead])))

@@ -30,7 +30,7 @@ def largest_jump(trajectory: Trajectory, gap: float = 1e-9) -> float:
     one such unit, a jump by far more."""
     samples = np.linspace(0, trajectory.duration, 20001)
     rate = max(np.abs(trajectory.evaluate(samples, order)).max() for order in range(1, 5))
-    return max(np.abs(trajectory.state(time + gap) - trajectory.state(time - gap)).max()
+    return max(np.abs(trajectory.kinematics(time + gap) - trajectory.kinematics(time - gap)).max()
                for time in trajectory.breakpoints[1:-1]) / (2 * gap * rate)
 
 
@@ -48,16 +48,16 @@ def test_that_continuity_check_sees_a_jerk_step():
 
 def test_the_task_starts_and_ends_at_rest_with_zero_jerk(task):
     trajectory = task.trajectory
-    np.testing.assert_allclose(trajectory.state(0.0)[1:], 0.0, atol=1e-12)
-    np.testing.assert_allclose(trajectory.state(trajectory.duration)[1:], 0.0, atol=1e-9)
-    np.testing.assert_allclose(trajectory.state(0.0)[0], HOME, atol=1e-12)
-    np.testing.assert_allclose(trajectory.state(trajectory.duration)[0], HOME, atol=1e-9)
+    np.testing.assert_allclose(trajectory.kinematics(0.0)[1:], 0.0, atol=1e-12)
+    np.testing.assert_allclose(trajectory.kinematics(trajectory.duration)[1:], 0.0, atol=1e-9)
+    np.testing.assert_allclose(trajectory.kinematics(0.0)[0], HOME, atol=1e-12)
+    np.testing.assert_allclose(trajectory.kinematics(trajectory.duration)[0], HOME, atol=1e-9)
 
 
 def test_the_cycle_ends_in_the_state_it_starts_in_and_uses_it(task):
     cycle = task.cycle.trajectory
-    np.testing.assert_allclose(cycle.state(0.0)[1:], task.cycle_state, atol=1e-12)
-    np.testing.assert_allclose(cycle.state(cycle.duration)[1:], task.cycle_state, atol=1e-9)
+    np.testing.assert_allclose(cycle.kinematics(0.0)[1:], task.cycle_state, atol=1e-12)
+    np.testing.assert_allclose(cycle.kinematics(cycle.duration)[1:], task.cycle_state, atol=1e-9)
     # a moving state is the point: it makes this cycle faster than one through rest
     assert np.abs(task.cycle_state).max() > 1e-3
     assert task.cycle.total_time < plan_min_time(CYCLE, PAPER).total_time
@@ -99,7 +99,7 @@ def test_a_cycle_state_the_short_phases_cannot_meet_is_tightened_not_refused(mon
     plan = plan_repetitive([0.0, 0.02], cycle, [0.02, 0.0], 2, PAPER)
     assert tried[0] == 1.0 and len(tried) > 1
     assert np.all(plan.trajectory.peaks().as_array() / PAPER.per_joint(1) <= 1 + 1e-9)
-    np.testing.assert_allclose(plan.trajectory.state(plan.total_time)[1:], 0.0, atol=1e-9)
+    np.testing.assert_allclose(plan.trajectory.kinematics(plan.total_time)[1:], 0.0, atol=1e-9)
     assert plan.cycle.total_time <= plan_min_time(cycle, PAPER).total_time * (1 + 1e-9)
 
 

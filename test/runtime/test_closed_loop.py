@@ -55,7 +55,7 @@ def test_the_motion_is_the_cores_minimum_time_plan_and_completes(runs, name, met
     case, setup, run = runs[name, method]
     assert run.outcome is Outcome.COMPLETED, run.reason
     trajectory = plan_min_time(case.positions, case.limits, method).trajectory
-    stop = plan_stop(trajectory.state(trajectory.duration), setup.planner.limit_table)
+    stop = plan_stop(trajectory.kinematics(trajectory.duration), setup.planner.limit_table)
     assert (stop is not None) == (method == "spl3j")
     expected = trajectory.duration + (stop.duration if stop is not None else 0.0)
     assert run.start_time == 0.0

@@ -43,7 +43,7 @@ def test_during_a_motion_the_start_is_the_running_plan_a_lead_ahead(running):
     timeline = moving_timeline(running)
     start = start_state(timeline, np.zeros(3), request(PATH[2:]), now=1.0, lead=0.2)
     assert start.source == RUNNING_PLAN and start.time == pytest.approx(1.2)
-    assert np.allclose(start.state, running.state(1.2), atol=1e-12)
+    assert np.allclose(start.state, running.kinematics(1.2), atol=1e-12)
     assert np.any(start.state[3] != 0)      # a jerk to impose
 
 
@@ -124,12 +124,13 @@ def check_spliced(result, running, splice_time):
     """The motion continues the running plan C3, stays within limits, ends at rest."""
     assert result.error is None, result.error
     pieces = [trajectory for _, trajectory in result.motion.pieces]
-    assert np.allclose(pieces[0].state(0.0), running.state(splice_time), rtol=0, atol=1e-9)
+    assert np.allclose(pieces[0].kinematics(0.0), running.kinematics(splice_time),
+                       rtol=0, atol=1e-9)
     for before, after in zip(pieces, pieces[1:]):
-        assert np.allclose(before.state(before.duration), after.state(0.0), atol=1e-9)
+        assert np.allclose(before.kinematics(before.duration), after.kinematics(0.0), atol=1e-9)
     for trajectory in pieces:
         assert np.all(trajectory.peaks().as_array() <= LIMITS * (1 + 1e-9))
-    assert np.allclose(pieces[-1].state(pieces[-1].duration)[1:], 0, atol=1e-9)
+    assert np.allclose(pieces[-1].kinematics(pieces[-1].duration)[1:], 0, atol=1e-9)
 
 
 @pytest.mark.parametrize("fraction, targets", [
@@ -140,7 +141,7 @@ def check_spliced(result, running, splice_time):
 def test_a_spliced_plan_continues_position_velocity_acceleration_and_jerk(running, fraction,
                                                                           targets):
     splice_time = fraction * running.duration
-    start = StartState(splice_time, running.state(splice_time), RUNNING_PLAN)
+    start = StartState(splice_time, running.kinematics(splice_time), RUNNING_PLAN)
     result = run_job(planning_job(7, request(targets), start, PARAMETERS))
     check_spliced(result, running, splice_time)
 
@@ -197,7 +198,7 @@ def test_a_splice_without_a_direct_timing_goes_via_a_stop(running, monkeypatch):
 
     monkeypatch.setattr(job_module, "plan_min_time", plan_min_time)
     splice_time = 0.5 * running.duration
-    start = StartState(splice_time, running.state(splice_time), RUNNING_PLAN)
+    start = StartState(splice_time, running.kinematics(splice_time), RUNNING_PLAN)
     result = run_job(planning_job(8, request([[0.5, 0.5, 0.3], [0.9, 0.6, 0.0]]), start,
                                   PARAMETERS))
     assert result.motion.splice == VIA_STOP
@@ -205,7 +206,7 @@ def test_a_splice_without_a_direct_timing_goes_via_a_stop(running, monkeypatch):
     check_spliced(result, running, splice_time)
     # a user timing or an idle start never goes via a stop: the error is the answer
     idle = run_job(planning_job(9, request([[0.5, 0.5, 0.3]]), StartState(
-        0.0, running.state(splice_time), "measured"), PARAMETERS))
+        0.0, running.kinematics(splice_time), "measured"), PARAMETERS))
     assert idle.motion is None and "test double" in idle.error
 
 
@@ -216,8 +217,8 @@ def test_a_moving_end_state_gets_a_stop_appended():
     kinds = [kind for kind, _ in result.motion.pieces]
     assert kinds == ["motion", "stop"] and result.motion.splice == DIRECT
     motion, stop = (trajectory for _, trajectory in result.motion.pieces)
-    assert np.allclose(motion.state(motion.duration)[1], [0.1, 0, 0], atol=1e-9)
-    assert np.allclose(motion.state(motion.duration), stop.state(0.0), atol=1e-9)
+    assert np.allclose(motion.kinematics(motion.duration)[1], [0.1, 0, 0], atol=1e-9)
+    assert np.allclose(motion.kinematics(motion.duration), stop.kinematics(0.0), atol=1e-9)
 
 
 def test_a_user_timing_beyond_the_limits_is_rejected_naming_joint_and_quantity():

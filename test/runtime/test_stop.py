@@ -44,14 +44,14 @@ def test_stop_continues_the_state_and_ends_at_rest_within_the_limits(plan_and_in
     # a scan of 1800 such states, 3 had to wait a tick or more)
     trajectory, instant = plan_and_instant
     times = list(np.arange(instant, trajectory.duration, 0.01)) + [trajectory.duration]
-    start, stop = first_stop(trajectory.state, times, LIMITS)
+    start, stop = first_stop(trajectory.kinematics, times, LIMITS)
     if stop is None:
-        assert at_rest(trajectory.state(start), LIMITS)
+        assert at_rest(trajectory.kinematics(start), LIMITS)
         return
-    state = trajectory.state(start)
+    state = trajectory.kinematics(start)
     # C3 with the motion it interrupts: position, velocity, acceleration and jerk
-    assert np.allclose(stop.state(0.0), state, rtol=0, atol=1e-9)
-    assert np.allclose(stop.state(stop.duration)[1:], 0, atol=1e-9)
+    assert np.allclose(stop.kinematics(0.0), state, rtol=0, atol=1e-9)
+    assert np.allclose(stop.kinematics(stop.duration)[1:], 0, atol=1e-9)
     # jerk continuous inside too: across the knot of its two quintics it changes no more
     # than the snap allows (a jerk step would not shrink with the gap)
     knot, gap = stop.knots[1], 1e-7 * stop.duration
@@ -97,7 +97,7 @@ def test_a_state_leaving_its_limit_has_no_stop_there_and_first_stop_waits():
     states = {0.0: stuck, 0.01: stuck, 0.02: easy}
     start, stop = first_stop(states.__getitem__, [0.0, 0.01, 0.02], LIMITS)
     assert start == 0.02 and stop is not None
-    assert np.allclose(stop.state(0.0), easy, atol=1e-9)
+    assert np.allclose(stop.kinematics(0.0), easy, atol=1e-9)
 
 
 def test_first_stop_falls_back_on_the_end_of_the_motion():

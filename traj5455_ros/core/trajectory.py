@@ -73,7 +73,7 @@ class Trajectory:
                 f"t: must lie in [0, {self.duration:g}] s (the trajectory's duration)")
         return self._ppoly(np.clip(times, 0.0, self.duration), nu=derivative)
 
-    def state(self, t: float) -> np.ndarray:
+    def kinematics(self, t: float) -> np.ndarray:
         """(4, J) position, velocity, acceleration and jerk at time t."""
         return np.stack([self.evaluate(t, d) for d in range(4)])
 
@@ -108,7 +108,7 @@ class Trajectory:
                                     f"{after.num_joints} joints cannot follow {method!r} "
                                     f"with {before.num_joints}")
             orders = min(before.layout.end_orders, after.layout.start_orders)
-            leaving, entering = before.state(before.duration), after.state(0.0)
+            leaving, entering = before.kinematics(before.duration), after.kinematics(0.0)
             scale = np.maximum(np.abs(leaving), np.abs(entering)).max(axis=1, keepdims=True)
             if np.any(np.abs(leaving - entering)[:orders + 1] > _JUNCTION_TOLERANCE
                       * np.maximum(scale[:orders + 1], 1.0)):

@@ -130,13 +130,13 @@ def _plan_motion(job: PlanningJob) -> PlannedMotion:
                 raise
             stop = plan_stop(np.vstack([job.positions[0], job.start.derivatives(
                 len(job.joint_names), "start")]), job.limits)
-            rest = stop.state(stop.duration)[0]
+            rest = stop.kinematics(stop.duration)[0]
             pieces.append((STOP, stop))
             plan = _minimum_time(job, np.vstack([rest, job.positions[1:]]), BoundaryState())
             splice = VIA_STOP
         trajectory, iterations, status = plan.trajectory, plan.iterations, plan.status
     pieces.append((MOTION, trajectory))
-    final = trajectory.state(trajectory.duration)
+    final = trajectory.kinematics(trajectory.duration)
     if np.any(final[1:]):
         try:
             end_stop = plan_stop(final, job.limits)

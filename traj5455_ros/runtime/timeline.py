@@ -44,8 +44,8 @@ class Segment:
 
     def state(self, t: float) -> np.ndarray:
         """(4, J) position, velocity, acceleration, jerk at clock time t in the segment."""
-        return self.trajectory.state(min(max(t - self.start_time, 0.0),
-                                         self.trajectory.duration))
+        return self.trajectory.kinematics(min(max(t - self.start_time, 0.0),
+                                              self.trajectory.duration))
 
 
 class Timeline:
