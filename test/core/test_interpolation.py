@@ -88,3 +88,13 @@ def test_passes_through_points_with_c3_continuity_and_boundary_state(
         if order <= trajectory.layout.end_orders:
             assert np.allclose(trajectory.evaluate(trajectory.duration, order),
                                end[order - 1], atol=1e-9)
+
+
+def test_called_like_a_ppoly_and_shown_by_what_it_is():
+    trajectory = interpolate([[0.0, 1.0], [0.5, 0.0], [1.0, 2.0]], [1.0, 1.5], "5555")
+    reference = trajectory.as_ppoly()
+    times = np.linspace(0.0, trajectory.duration, 7)
+    for nu in range(4):
+        assert np.allclose(trajectory(times, nu), reference(times, nu), rtol=1e-12, atol=1e-12)
+    assert np.array_equal(trajectory(0.3), trajectory.evaluate(0.3, 0))
+    assert repr(trajectory) == "Trajectory(method='5555', via_points=3, joints=2, duration=2.5 s)"

@@ -53,8 +53,17 @@ class Trajectory:
                  ** np.arange(COEFFICIENTS_PER_PIECE)[:, None])
         self._ppoly = PPoly(local[:, ::-1].transpose(1, 0, 2), self.knots, extrapolate=False)
 
+    def __repr__(self) -> str:
+        return (f"Trajectory(method={self.method!r}, via_points={len(self.breakpoints)}, "
+                f"joints={self.num_joints}, duration={self.duration:.6g} s)")
+
+    def __call__(self, t, nu: int = 0) -> np.ndarray:
+        """``evaluate(t, nu)``, called as scipy's PPoly is."""
+        return self.evaluate(t, nu)
+
     @property
     def duration(self) -> float:
+        """Total time from the first via point to the last, seconds."""
         return float(self.breakpoints[-1])
 
     @property
