@@ -79,8 +79,8 @@ def test_bspline_methods_equal_scipy_interpolating_spline(seed, num_points, num_
     positions, durations, start, end = random_case(seed, num_points, num_joints, method)
     trajectory = interpolate(positions, durations, method, BoundaryState(*start),
                              BoundaryState(*end))
-    knots = expected_knots(durations)
-    assert np.allclose(trajectory.knots, knots, rtol=0, atol=1e-12)
+    assert np.allclose(trajectory.knots, expected_knots(durations), rtol=0, atol=1e-12)
+    knots = trajectory.knots    # the same to rounding; scipy wants its breakpoints inside
 
     orders = range(1, METHODS[method].start_orders + 1)
     reference = make_interp_spline(

@@ -87,7 +87,11 @@ def multistart_reference(points, method, start, end, rng, restarts=8):
     states = BoundaryState(*start), BoundaryState(*end)
 
     def ratios(z):
-        trajectory = interpolate(points, np.exp(z), method, *states)
+        try:
+            trajectory = interpolate(points, np.exp(z), method, *states)
+        except PlanningError:       # a trial step too uneven to hold continuity
+            pieces = METHODS[method].layout(len(z)).num_pieces
+            return np.full(3 * pieces * points.shape[1], 1e6)
         return (trajectory.piece_peaks[0] / limits[:, None, :]).ravel()
 
     best = np.inf

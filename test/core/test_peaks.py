@@ -60,9 +60,12 @@ def test_peaks_match_a_refined_search_and_bound_every_sample(seed, num_points, n
 
 
 def test_peak_at_a_double_root_and_on_constant_pieces():
-    # Zero motion: every derivative is identically zero, peaks are exactly zero.
-    still = interpolate(np.zeros((5, 2)), np.ones(4))
-    assert np.all(still.peaks().as_array() == 0.0)
+    # Zero motion: every derivative is identically zero, peaks are exactly zero, also
+    # away from the origin and in millisecond pieces (where rounding noise of 1e-17 in
+    # the coefficients was a jerk of 1e-8)
+    for method in METHODS:
+        still = interpolate(np.full((5, 2), 0.3), np.full(4, 1e-3), method)
+        assert np.all(still.peaks().as_array() == 0.0), method
     # A symmetric rest-to-rest move: the velocity peak is at the middle of the motion.
     move = interpolate([0.0, 1.0], [2.0], "5455")
     t = np.linspace(0, 2, 200001)

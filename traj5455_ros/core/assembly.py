@@ -182,13 +182,44 @@ def _band_index(layout: Layout) -> np.ndarray:
     return _structure(layout).band_index
 
 
+# How far a piece's duration may move when its ends are placed on the time axis in
+# floating point, relative; beyond it the time axis cannot resolve the piece.
+PLACEMENT_TOLERANCE = 1e-6
+
+
+def piece_knots(layout: Layout, durations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Knot times (P+1,) and the piece durations (P,) that are exactly their differences.
+
+    A PPoly evaluates a piece at t - knot, so the piece it holds lasts the difference of
+    two floats, not the duration asked for: a 2e-5 s piece at 3e5 s lasts 3e-6 longer.
+    Every solve uses the differences (they move a knot by at most half an ulp of its
+    time), so the peaks, evaluation, the PPoly and continuity describe one trajectory; a
+    timing whose pieces would move by more than PLACEMENT_TOLERANCE is refused.
+    """
+    nominal = durations[layout.segment] * layout.fraction
+    knots = np.empty(len(nominal) + 1)
+    knots[0] = 0.0
+    np.cumsum(nominal, out=knots[1:])
+    if not np.isfinite(knots[-1]):
+        raise PlanningError(f"durations: their total {knots[-1]:g} s is not a finite number")
+    placed = np.diff(knots)
+    moved = np.abs(placed - nominal) > PLACEMENT_TOLERANCE * nominal
+    if moved.any():
+        piece = int(np.argmax(moved))
+        raise PlanningError(
+            f"durations: segment {int(layout.segment[piece])} lasts {nominal[piece]:.3g} s at "
+            f"{knots[piece]:.3g} s, too short to place in floating point (a piece must last "
+            f"at least {np.finfo(float).eps / 2 / PLACEMENT_TOLERANCE:.0e} of its start time)")
+    return knots, placed
+
+
 class System:
     """The factored system of one layout and one set of piece durations."""
 
     def __init__(self, layout: Layout, durations: np.ndarray):
         self.layout = layout
         self.structure = s = _structure(layout)
-        self.piece_durations = durations[layout.segment] * layout.fraction
+        self.piece_durations = piece_knots(layout, durations)[1]
         self.values = self._values()
         banded = np.zeros((2 * s.lower + s.upper + 1,
                            layout.num_pieces * COEFFICIENTS_PER_PIECE))
@@ -209,11 +240,19 @@ class System:
         return values
 
     def solve(self, positions: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
-        """Normalized coefficients (P, 6, J) for (N, J) positions and (3, J) end states."""
-        rhs = self.rhs(positions, start, end)
+        """Normalized coefficients (P, 6, J) for (N, J) positions and (3, J) end states.
+
+        Solved for the positions relative to the first one, which is added back: a constant
+        is a solution of its own, and this way a joint that does not move has no rounding
+        noise in its derivatives (5 equal points at 0.3 gave jerks of 1e-8 in 1 ms pieces).
+        """
+        offset = positions[0]
+        rhs = self.rhs(positions - offset, start, end)
         x, info = lapack.dgbtrs(self._lu, self.structure.lower, self.structure.upper, rhs,
                                 self._pivots)
-        return x.reshape(self.layout.num_pieces, COEFFICIENTS_PER_PIECE, -1)
+        x = x.reshape(self.layout.num_pieces, COEFFICIENTS_PER_PIECE, -1)
+        x[:, 0] += offset
+        return x
 
     def rhs(self, positions, start, end) -> np.ndarray:
         s = self.structure

@@ -56,7 +56,32 @@ def interpolate(positions, durations, method: str = "5455",
     timing = as_durations(durations, len(points) - 1)
     start_state, end_state = boundary_derivatives(spec, points.shape[1], start, end)
     layout = spec.layout(len(timing))
-    coefficients = System(layout, timing).solve(points, start_state, end_state)
+    system = System(layout, timing)
+    with np.errstate(over="ignore", invalid="ignore"):
+        coefficients = system.solve(points, start_state, end_state)
     if not np.all(np.isfinite(coefficients)):
-        raise PlanningError("durations: too far apart to solve in floating point")
-    return Trajectory(spec.name, layout, timing, coefficients)
+        raise PlanningError(_overflow_reason(system, points, start_state, end_state))
+    return Trajectory(spec.name, layout, timing, coefficients,
+                      np.vstack([points[-1], end_state[:layout.end_orders]]))
+
+
+def _overflow_reason(system: System, points: np.ndarray, start: np.ndarray,
+                     end: np.ndarray) -> str:
+    """Why a solve overflowed: the size of an input, or else the durations.
+
+    The coefficients are linear in the inputs, so a solve scaled to unit inputs that
+    stays finite puts the blame on their size; the largest one is named.
+    """
+    inputs = {"positions": points}
+    for field, state in (("start", start), ("end", end)):
+        for order, name in enumerate(("velocity", "acceleration", "jerk")):
+            inputs[f"{field}.{name}"] = state[order]
+    sizes = {field: float(np.abs(value).max()) for field, value in inputs.items()}
+    largest = max(sizes, key=sizes.get)
+    with np.errstate(over="ignore", invalid="ignore"):
+        unit = system.solve(points / sizes[largest], start / sizes[largest],
+                            end / sizes[largest])
+    if np.all(np.isfinite(unit)):
+        return (f"{largest}: {sizes[largest]:.3g} is too large: the trajectory through it "
+                f"overflows floating point")
+    return "durations: too far apart to solve in floating point"

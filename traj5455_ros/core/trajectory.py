@@ -8,7 +8,7 @@ from functools import cached_property
 import numpy as np
 from scipy.interpolate import PPoly
 
-from .assembly import COEFFICIENTS_PER_PIECE
+from .assembly import COEFFICIENTS_PER_PIECE, FALLING, piece_knots
 from .errors import PlanningError
 from .methods import Layout
 from .peaks import piece_peaks
@@ -18,6 +18,16 @@ from .peaks import piece_peaks
 _TIME_SLACK = 1e-9
 # Parts of a concatenation must meet to this relative precision (rounding of the solves).
 _JUNCTION_TOLERANCE = 1e-9
+# Position to jerk must be continuous to this precision, relative to the peaks beside each
+# knot (to the joint's largest position for positions), as evaluate and the PPoly give them.
+CONTINUITY_TOLERANCE = 1e-9
+_CHECKED_ORDERS = 4     # position, velocity, acceleration, jerk
+# Evaluation error per unit of the magnitude of the terms summed: measured up to 0.3 ulp
+# on the worst accepted and refused timings, with margin.
+_EVALUATION_ROUNDING = 8 * np.finfo(float).eps
+# Normalized values this small have no relative precision left (subnormal products):
+# motion of 1e-300 m is no motion, and its rounding breaks nothing.
+_SUBNORMAL = np.finfo(float).tiny / np.finfo(float).eps
 
 
 @dataclass(frozen=True)
@@ -40,18 +50,78 @@ class Trajectory:
     """
 
     def __init__(self, method: str, layout: Layout, durations: np.ndarray,
-                 normalized: np.ndarray):
+                 normalized: np.ndarray, end_state: np.ndarray | None = None):
+        """``end_state`` (1 + layout.end_orders, J): the position and derivatives imposed
+        at the end, checked against the last piece when given."""
         self.method = method
         self.layout = layout
         self.durations = durations                       # (N-1,) via-to-via seconds
-        self.breakpoints = np.concatenate([[0.0], np.cumsum(durations)])   # (N,)
-        self.piece_durations = durations[layout.segment] * layout.fraction  # (P,)
-        self.knots = np.concatenate([[0.0], np.cumsum(self.piece_durations)])  # (P+1,)
-        self.knots[-1] = self.breakpoints[-1]
+        # (P+1,) and (P,): the pieces last exactly the differences of their knots
+        self.knots, self.piece_durations = piece_knots(layout, durations)
+        via = np.concatenate([[0], 1 + np.flatnonzero(layout.via_knot), [layout.num_pieces]])
+        self.breakpoints = self.knots[via]               # (N,) via point times
         self.normalized = normalized                     # (P, 6, J) coefficients in s = τ/h
-        local = (normalized / self.piece_durations[:, None, None]
-                 ** np.arange(COEFFICIENTS_PER_PIECE)[:, None])
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            local = (normalized / self.piece_durations[:, None, None]
+                     ** np.arange(COEFFICIENTS_PER_PIECE)[:, None])
+        unrepresentable = ~np.isfinite(local).all(axis=(1, 2))
+        if unrepresentable.any():
+            piece = int(np.argmax(unrepresentable))
+            raise PlanningError(
+                f"durations: segment {int(layout.segment[piece])} lasts "
+                f"{self.piece_durations[piece]:.3g} s, too short for its polynomial in "
+                f"seconds to be a floating-point number")
+        self._check_continuity(end_state)
         self._ppoly = PPoly(local[:, ::-1].transpose(1, 0, 2), self.knots, extrapolate=False)
+
+    def _check_continuity(self, end_state: np.ndarray | None) -> None:
+        """Refuse a timing whose polynomials cancel beyond what floating point can hold.
+
+        A piece's value of derivative m near its end is a sum of terms, and evaluating it
+        (here, in evaluate, in the PPoly) errs by a few ulps of the terms' magnitudes.
+        Where durations side by side differ by 1e5 or more, or 5455's undamped mode grows
+        along an uneven timing, terms of 1e12 sum to 1: the pieces then no longer meet
+        to CONTINUITY_TOLERANCE of the values beside each knot.
+        """
+        h = self.piece_durations
+        orders = np.arange(_CHECKED_ORDERS)[:, None, None]
+        terms = np.einsum("mi,pij->mpij", FALLING[:_CHECKED_ORDERS], self.normalized)
+        # (orders, P, J): each derivative at the piece's end in seconds, what the next
+        # piece starts with, and the magnitude of the terms summed for the first
+        scale = h[None, :, None] ** orders
+        ends = terms.sum(axis=2) / scale
+        starts = FALLING[orders[:, 0, 0], orders[:, 0, 0], None, None] * \
+            np.moveaxis(self.normalized[:, :_CHECKED_ORDERS], 1, 0) / scale
+        magnitude = np.abs(terms).sum(axis=2) / scale
+        # the solve's own error shows in what the pieces' ends miss
+        miss = np.zeros_like(ends)
+        miss[:, :-1] = np.abs(ends[:, :-1] - starts[:, 1:])
+        if end_state is not None:
+            miss[:len(end_state), -1] = np.abs(ends[:len(end_state), -1] - end_state)
+        error = miss + _EVALUATION_ROUNDING * magnitude
+        peaks = self.piece_peaks[0]
+        # |q| at both ends and the middle: at most its largest over the piece
+        middle = np.einsum("i,pij->pj", 0.5 ** np.arange(COEFFICIENTS_PER_PIECE),
+                           self.normalized)
+        position = np.maximum.reduce([np.abs(self.normalized[:, 0]), np.abs(ends[0]),
+                                      np.abs(middle)])
+        values = np.concatenate([position[None], peaks])
+        beside = np.concatenate([np.maximum(values[:, :-1], values[:, 1:]), values[:, -1:]],
+                                axis=1)
+        # a piece's end joins the next piece up to the knot's continuity; the last one
+        # meets the imposed end state
+        joined = np.append(self.layout.continuity, self.layout.end_orders)
+        broken = ((orders <= joined[None, :, None])
+                  & (error > CONTINUITY_TOLERANCE * beside + _SUBNORMAL / scale))
+        if broken.any():
+            order, piece, joint = np.unravel_index(np.argmax(broken), broken.shape)
+            neighbours = h[max(piece - 1, 0):piece + 2]
+            raise PlanningError(
+                f"durations: too uneven for floating point: rounding breaks continuity by "
+                f"more than {CONTINUITY_TOLERANCE:g} at the end of segment "
+                f"{int(self.layout.segment[piece])} ({h[piece]:.3g} s, beside "
+                f"{neighbours.min():.3g} to {neighbours.max():.3g} s; derivative {order} of "
+                f"joint {joint})")
 
     def __repr__(self) -> str:
         return (f"Trajectory(method={self.method!r}, via_points={len(self.breakpoints)}, "
