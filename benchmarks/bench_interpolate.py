@@ -1,10 +1,11 @@
-"""Median time of interpolate() + peaks() against a dense solve of the same system.
+"""Median time of interpolate() + peaks() against scipy's compiled quintic spline fit.
 
     python3 benchmarks/bench_interpolate.py [--repeats 30] [--methods 5455 5555]
 
-The reference, measured in the same run, assembles the identical linear system as a
-dense matrix and solves it with numpy (LAPACK gesv); it is skipped where it would take
-more than a few seconds. BLAS is limited to one thread when threadpoolctl is present.
+The reference, measured in the same run on the same via points and times, is
+``scipy.interpolate.make_interp_spline(k=5)`` (an interpolating quintic B-spline fitted by
+compiled code; it computes no peaks). Issue 11 asks for ours ≤ 3 × it at 1000 × 6. BLAS is
+limited to one thread when threadpoolctl is present, as in planning.
 """
 
 from __future__ import annotations
@@ -13,13 +14,12 @@ import argparse
 import time
 
 import numpy as np
+from scipy.interpolate import make_interp_spline
 
 from traj5455_ros.core import interpolate
-from traj5455_ros.core.assembly import System
-from traj5455_ros.core.methods import get_method
 from traj5455_ros.core.optimization import single_blas_thread
 
-DENSE_LIMIT = 1000
+JOINTS = 6
 
 
 def median_seconds(call, repeats: int) -> float:
@@ -32,36 +32,27 @@ def median_seconds(call, repeats: int) -> float:
     return float(np.median(times))
 
 
-def dense_solve(method: str, positions, durations):
-    layout = get_method(method).layout(len(durations))
-    system = System(layout, durations)
-    s = system.structure
-    matrix = np.zeros((layout.num_pieces * 6,) * 2)
-    matrix[s.row, s.col] = system.values
-    rest = np.zeros((3, positions.shape[1]))
-    return np.linalg.solve(matrix, system.rhs(positions, rest, rest))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=30)
     parser.add_argument("--methods", nargs="+", default=["5455", "5555"])
     args = parser.parse_args()
     rng = np.random.default_rng(0)
-    print(f"{'method':>7} {'N':>6} {'J':>2} {'banded+peaks ms':>16} {'dense solve ms':>15} "
-          f"{'dense/banded':>12} {'µs per point':>13}")
+    print(f"{'method':>7} {'N':>6} {'J':>2} {'ours ms':>9} {'spline k=5 ms':>14} "
+          f"{'ours/spline':>11} {'µs per point':>13}")
     with single_blas_thread():
         for method in args.methods:
             for n in (10, 100, 1000, 10000):
-                positions = rng.normal(size=(n, 6))
+                positions = rng.normal(size=(n, JOINTS))
                 durations = rng.uniform(0.5, 2.0, n - 1)
-                banded = median_seconds(
-                    lambda: interpolate(positions, durations, method).peaks(), args.repeats)
-                dense = (median_seconds(lambda: dense_solve(method, positions, durations),
-                                        max(3, args.repeats // 10))
-                         if n <= DENSE_LIMIT else float("nan"))
-                print(f"{method:>7} {n:>6} {6:>2} {banded * 1e3:>16.3f} {dense * 1e3:>15.3f} "
-                      f"{dense / banded:>12.1f} {banded / n * 1e6:>13.2f}")
+                times = np.concatenate([[0.0], np.cumsum(durations)])
+                repeats = max(5, args.repeats // (1 + n // 2000))
+                ours = median_seconds(
+                    lambda: interpolate(positions, durations, method).peaks(), repeats)
+                spline = median_seconds(lambda: make_interp_spline(times, positions, k=5),
+                                        repeats)
+                print(f"{method:>7} {n:>6} {JOINTS:>2} {ours * 1e3:>9.3f} {spline * 1e3:>14.3f} "
+                      f"{ours / spline:>11.2f} {ours / n * 1e6:>13.2f}")
 
 
 if __name__ == "__main__":

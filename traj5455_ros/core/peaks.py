@@ -60,8 +60,9 @@ def _cubic_roots(c0, c1, c2, c3) -> np.ndarray:
     for _ in range(2):
         value = ((roots + b) * roots + c) * roots + d
         slope = (3 * roots + 2 * b) * roots + c
-        with np.errstate(invalid="ignore", divide="ignore"):
-            roots = roots - np.nan_to_num(np.where(slope != 0, value / slope, 0.0))
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            step = value / slope
+        roots = np.where(np.isfinite(step), roots - step, roots)
     return roots
 
 
@@ -82,8 +83,8 @@ def _candidates(slope: np.ndarray) -> np.ndarray:
     cubic = np.abs(c3) > _DEGENERATE * np.abs(padded).max(axis=0)
     if cubic.any():
         points[2:, cubic] = _cubic_roots(c0[cubic], c1[cubic], c2[cubic], c3[cubic])
-    np.nan_to_num(points, copy=False, posinf=1.0, neginf=0.0)
-    return np.clip(points, 0.0, 1.0, out=points)
+    # fmax drops NaN (to 0) and clips -inf, fmin clips +inf: every candidate in [0, 1]
+    return np.fmin(np.fmax(points, 0.0, out=points), 1.0, out=points)
 
 
 def piece_peaks(normalized: np.ndarray,

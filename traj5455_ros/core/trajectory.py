@@ -22,6 +22,7 @@ _JUNCTION_TOLERANCE = 1e-9
 # knot (to the joint's largest position for positions), as evaluate and the PPoly give them.
 CONTINUITY_TOLERANCE = 1e-9
 _CHECKED_ORDERS = 4     # position, velocity, acceleration, jerk
+_AT_THE_MIDDLE = 0.5 ** np.arange(COEFFICIENTS_PER_PIECE)     # s^i at s = 1/2
 # Evaluation error per unit of the magnitude of the terms summed: measured up to 0.3 ulp
 # on the worst accepted and refused timings, with margin.
 _EVALUATION_ROUNDING = 8 * np.finfo(float).eps
@@ -84,35 +85,35 @@ class Trajectory:
         to CONTINUITY_TOLERANCE of the values beside each knot.
         """
         h = self.piece_durations
-        orders = np.arange(_CHECKED_ORDERS)[:, None, None]
-        terms = np.einsum("mi,pij->mpij", FALLING[:_CHECKED_ORDERS], self.normalized)
-        # (orders, P, J): each derivative at the piece's end in seconds, what the next
-        # piece starts with, and the magnitude of the terms summed for the first
-        scale = h[None, :, None] ** orders
-        ends = terms.sum(axis=2) / scale
-        starts = FALLING[orders[:, 0, 0], orders[:, 0, 0], None, None] * \
-            np.moveaxis(self.normalized[:, :_CHECKED_ORDERS], 1, 0) / scale
-        magnitude = np.abs(terms).sum(axis=2) / scale
+        pieces, _, joints = self.normalized.shape
+        # coefficient-major (6, P·J), so that each sum below is one matrix product
+        rows = np.moveaxis(self.normalized, 1, 0).reshape(COEFFICIENTS_PER_PIECE, -1)
+        falling = FALLING[:_CHECKED_ORDERS]
+        shape = (_CHECKED_ORDERS, pieces, joints)
+        # (orders, P, J) in seconds: each derivative at the piece's end, the magnitude of
+        # the terms summed for it, and what the piece starts with
+        per_second = h[None, :, None] ** -np.arange(_CHECKED_ORDERS)[:, None, None]
+        ends = (falling @ rows).reshape(shape) * per_second
+        magnitude = (falling @ np.abs(rows)).reshape(shape) * per_second
+        starts = (rows[:_CHECKED_ORDERS] * np.diagonal(falling)[:, None]).reshape(shape) \
+            * per_second
         # the solve's own error shows in what the pieces' ends miss
-        miss = np.zeros_like(ends)
+        miss = np.zeros(shape)
         miss[:, :-1] = np.abs(ends[:, :-1] - starts[:, 1:])
         if end_state is not None:
             miss[:len(end_state), -1] = np.abs(ends[:len(end_state), -1] - end_state)
         error = miss + _EVALUATION_ROUNDING * magnitude
-        peaks = self.piece_peaks[0]
-        # |q| at both ends and the middle: at most its largest over the piece
-        middle = np.einsum("i,pij->pj", 0.5 ** np.arange(COEFFICIENTS_PER_PIECE),
-                           self.normalized)
-        position = np.maximum.reduce([np.abs(self.normalized[:, 0]), np.abs(ends[0]),
-                                      np.abs(middle)])
-        values = np.concatenate([position[None], peaks])
-        beside = np.concatenate([np.maximum(values[:, :-1], values[:, 1:]), values[:, -1:]],
-                                axis=1)
+        # |q| at both ends and the middle (at most its largest over the piece), the peaks
+        middle = (_AT_THE_MIDDLE @ rows).reshape(pieces, joints)
+        values = np.concatenate([np.maximum(np.maximum(np.abs(starts[0]), np.abs(ends[0])),
+                                            np.abs(middle))[None], self.piece_peaks[0]])
+        beside = values.copy()
+        np.maximum(values[:, :-1], values[:, 1:], out=beside[:, :-1])
         # a piece's end joins the next piece up to the knot's continuity; the last one
         # meets the imposed end state
         joined = np.append(self.layout.continuity, self.layout.end_orders)
-        broken = ((orders <= joined[None, :, None])
-                  & (error > CONTINUITY_TOLERANCE * beside + _SUBNORMAL / scale))
+        broken = ((np.arange(_CHECKED_ORDERS)[:, None, None] <= joined[None, :, None])
+                  & (error > CONTINUITY_TOLERANCE * beside + _SUBNORMAL * per_second))
         if broken.any():
             order, piece, joint = np.unravel_index(np.argmax(broken), broken.shape)
             neighbours = h[max(piece - 1, 0):piece + 2]
