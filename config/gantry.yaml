@@ -1,7 +1,7 @@
 # Parameters of the simulated gantry (`ros2 run traj5455_ros gantry_sim --ros-args
 # --params-file config/gantry.yaml`). Every parameter is listed with its default; the
-# table with ranges and descriptions is traj5455_ros/runtime/gantry_parameters.py
-# (`python3 -m traj5455_ros.runtime.gantry_parameters` prints it). All are read-only: the
+# table with ranges and descriptions is traj5455_ros/simulation/gantry_parameters.py
+# (`python3 -m traj5455_ros.simulation.gantry_parameters` prints it). All are read-only: the
 # plant is built once, at start-up. Write doubles with a decimal point (200.0, not 200):
 # ROS parameters are typed and an integer is refused for a double.
 traj5455_gantry:

@@ -20,7 +20,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from traj5455_ros.runtime.node_parameter_file import load_node_parameters
+from traj5455_ros.cases.node_parameter_file import load_node_parameters
 
 PACKAGE = "traj5455_ros"
 PLANNER, GANTRY = "traj5455_planner", "traj5455_gantry"

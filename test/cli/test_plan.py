@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
+from traj5455_ros.cases.case_file import load_case_file
 from traj5455_ros.core import Limits, plan_min_time, plan_repetitive
-from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.share import config_file
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -7,13 +7,13 @@ import json
 import numpy as np
 import pytest
 
+from traj5455_ros.cases.case_file import load_case_file
+from traj5455_ros.cases.node_parameter_file import load_node_parameters
 from traj5455_ros.cli import main
 from traj5455_ros.cli.simulate import ROWS
-from traj5455_ros.runtime.case_file import load_case_file
-from traj5455_ros.runtime.closed_loop import case_setup, simulate_case
-from traj5455_ros.runtime.execution_metrics import execution_metrics
-from traj5455_ros.runtime.node_parameter_file import load_node_parameters
 from traj5455_ros.share import config_file
+from traj5455_ros.simulation.case_simulation import case_setup, simulate_case
+from traj5455_ros.simulation.execution_metrics import execution_metrics
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 CIRCLE = config_file("circle.yaml")

@@ -16,11 +16,12 @@ from rclpy.parameter import Parameter, parameter_value_to_python  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 
 from ros_environment import TIMEOUT, Session, domain_id, wait_for  # noqa: E402
+from traj5455_ros.common.parameter_schema import ParameterSpec  # noqa: E402
 from traj5455_ros.nodes.conversions import declare_parameters  # noqa: E402
 from traj5455_ros.nodes.gantry_node import GantryNode  # noqa: E402
 from traj5455_ros.nodes.planner_node import PlannerNode  # noqa: E402
-from traj5455_ros.runtime.gantry_parameters import GANTRY_PARAMETERS  # noqa: E402
-from traj5455_ros.runtime.parameters import PLANNER_PARAMETERS, ParameterSpec  # noqa: E402
+from traj5455_ros.runtime.parameters import PLANNER_PARAMETERS  # noqa: E402
+from traj5455_ros.simulation.gantry_parameters import GANTRY_PARAMETERS  # noqa: E402
 
 DOMAIN = domain_id(__name__)
 SPECS = (

@@ -7,11 +7,10 @@ import pytest
 import yaml
 
 from readme_tables import readme_table
+from traj5455_ros.common.parameter_schema import ParameterError, ParameterSpec, markdown_table
 from traj5455_ros.core.methods import METHODS
-from traj5455_ros.runtime.parameters import (PLANNER_PARAMETERS, REST_ONLY_METHODS,
-                                             SPECS, SPLICE_METHODS, ParameterError,
-                                             ParameterSpec, PlannerParameters,
-                                             markdown_table)
+from traj5455_ros.runtime.parameters import (PLANNER_PARAMETERS, REST_ONLY_METHODS, SPECS,
+                                             SPLICE_METHODS, PlannerParameters)
 from traj5455_ros.share import config_file
 
 

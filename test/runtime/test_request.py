@@ -7,9 +7,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from traj5455_ros.common.joints import joint_indices
 from traj5455_ros.core.errors import PlanningError
-from traj5455_ros.runtime.request import (PointData, RequestData, joint_indices,
-                                          validate_request, via_point_request)
+from traj5455_ros.runtime.request import (PointData, RequestData, validate_request,
+                                          via_point_request)
 
 JOINTS = ("x", "y", "z")
 LIMITS = np.array([[1.0, 1.0, 1.0], [2.0, 2.0, 2.0], [5.0, 5.0, 5.0]])

@@ -13,8 +13,8 @@ import os
 import sys
 
 from traj5455_ros import __version__
+from traj5455_ros.cases.case_file import CaseFileError
 from traj5455_ros.core import InfeasibleError, PlanningError
-from traj5455_ros.runtime.case_file import CaseFileError
 
 from .arguments import OneLineParser
 from .errors import EXIT_INFEASIBLE, EXIT_USAGE, CliError

@@ -6,9 +6,9 @@ import argparse
 import math
 import textwrap
 
+from traj5455_ros.cases import case_file
+from traj5455_ros.cases.case_file import Case, RepetitiveCase, load_case_file
 from traj5455_ros.core.methods import METHODS
-from traj5455_ros.runtime import case_file
-from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
 
 from .errors import EXIT_USAGE, CliError
 

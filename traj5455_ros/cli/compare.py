@@ -7,9 +7,9 @@ import argparse
 import sys
 from dataclasses import dataclass
 
+from traj5455_ros.cases.case_file import Case
 from traj5455_ros.core import (InfeasibleError, Plan, PlanningError, TrajectoryMetrics,
                                plan_min_time, trajectory_metrics)
-from traj5455_ros.runtime.case_file import Case
 
 from .arguments import add_case_argument, add_method_arguments, via_point_case
 from .errors import EXIT_INFEASIBLE, EXIT_USAGE, CliError

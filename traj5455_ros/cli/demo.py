@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from traj5455_ros.cases.case_file import load_case_file
 from traj5455_ros.core.metrics import STEP_TOLERANCE, knot_jumps
-from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.share import config_file
 
 from .arguments import DEFAULT_METHODS

@@ -6,10 +6,10 @@ import argparse
 import sys
 from dataclasses import dataclass, field
 
+from traj5455_ros.cases.case_file import Case, RepetitiveCase, load_case_file
 from traj5455_ros.core import Trajectory, check_limits, plan_min_time, plan_repetitive
 from traj5455_ros.core.costs import COSTS
 from traj5455_ros.core.methods import METHODS
-from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
 
 from .arguments import add_case_argument, positive_number
 from .errors import CliError

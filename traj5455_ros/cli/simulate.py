@@ -9,15 +9,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from traj5455_ros.runtime.case_file import Case
-from traj5455_ros.runtime.closed_loop import SETTLE_TIME, CaseSetup, ClosedLoopError, \
-    ClosedLoopRun, case_setup, simulate_case
-from traj5455_ros.runtime.execution_metrics import ExecutionMetrics, execution_metrics
-from traj5455_ros.runtime.node_parameter_file import NodeParameterFileError, \
+from traj5455_ros.cases.case_file import Case
+from traj5455_ros.cases.node_parameter_file import NodeParameterFileError, \
     load_node_parameters
+from traj5455_ros.common.parameter_schema import ParameterError
 from traj5455_ros.runtime.outcome import Outcome
-from traj5455_ros.runtime.parameters import ParameterError
 from traj5455_ros.share import config_file
+from traj5455_ros.simulation.case_simulation import CaseSetup, case_setup, simulate_case
+from traj5455_ros.simulation.closed_loop import SETTLE_TIME, ClosedLoopError, ClosedLoopRun
+from traj5455_ros.simulation.execution_metrics import ExecutionMetrics, execution_metrics
 
 from .arguments import add_case_argument, add_method_arguments, via_point_case
 from .compare import plotted_joint

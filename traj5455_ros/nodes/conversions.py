@@ -18,8 +18,8 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from ..common.parameter_schema import ParameterSpec
 from ..runtime.outcome import Level, OutcomeEvent
-from ..runtime.parameters import ParameterSpec
 from ..runtime.request import PointData, RequestData
 from ..runtime.stream import Setpoints
 

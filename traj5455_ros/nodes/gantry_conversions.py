@@ -15,8 +15,8 @@ from geometry_msgs.msg import AccelStamped
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from ..runtime.gantry_model import GantryState
 from ..runtime.request import RequestData
+from ..simulation.gantry_model import GantryState
 from .conversions import duration_msg
 
 # AccelStamped has room for three linear axes: the first three joints are X, Y and Z.

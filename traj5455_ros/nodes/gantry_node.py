@@ -3,11 +3,11 @@
 Subscribes to the planner's stream (``traj5455_planner/joint_trajectory``, remappable) and
 takes each message's first point as the position command; publishes ``joint_states`` and
 ``~/end_effector_acceleration`` at ``state_rate``. The plant is
-``runtime.gantry_model.GantryModel``; its parameters are declared from
-``runtime.gantry_parameters.GANTRY_PARAMETERS``.
+``simulation.gantry_model.GantryModel``; its parameters are declared from
+``simulation.gantry_parameters.GANTRY_PARAMETERS``.
 
 The model is stepped from a timer, but how many steps to run is computed from the clock
-(``runtime.step_clock``): a late timer callback runs the steps it missed, so simulated time
+(``simulation.step_clock``): a late timer callback runs the steps it missed, so simulated time
 keeps pace with the clock and each state is stamped with the time it is for.
 """
 
@@ -22,9 +22,9 @@ from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from ..runtime.gantry_command import CommandRefused, gantry_command
-from ..runtime.gantry_parameters import GANTRY_PARAMETERS, GantryNodeParameters
-from ..runtime.step_clock import StepClock
+from ..simulation.gantry_command import CommandRefused, gantry_command
+from ..simulation.gantry_parameters import GANTRY_PARAMETERS, GantryNodeParameters
+from ..simulation.step_clock import StepClock
 from . import spin
 from .conversions import declare_parameters
 from .gantry_conversions import LINEAR_AXES, end_effector_message, joint_state_message

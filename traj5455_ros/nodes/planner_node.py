@@ -35,9 +35,10 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from ..common.parameter_schema import ParameterError
 from ..core.errors import PlanningError
 from ..runtime.outcome import Outcome
-from ..runtime.parameters import PLANNER_PARAMETERS, ParameterError, PlannerParameters
+from ..runtime.parameters import PLANNER_PARAMETERS, PlannerParameters
 from ..runtime.planner import Planner
 from . import conversions, spin
 

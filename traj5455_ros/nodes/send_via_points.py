@@ -27,8 +27,8 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.utilities import remove_ros_args
 from trajectory_msgs.msg import JointTrajectory
 
-from ..runtime.case_file import Case, CaseFileError, load_case_file
-from ..runtime.case_request import CaseRequestError, case_limit_values, case_request
+from ..cases.case_file import Case, CaseFileError, load_case_file
+from ..cases.case_request import CaseRequestError, case_limit_values, case_request
 from ..runtime.outcome import FINAL, Outcome
 from ..runtime.request import RequestData
 from .gantry_conversions import outcome_fields, request_message

@@ -37,7 +37,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
-from ..runtime.parameters import ParameterError
+from ..common.parameter_schema import ParameterError
 
 # s between the main thread's checks for a signal: one received by another thread does
 # not end its wait, Python runs the handler at the next check

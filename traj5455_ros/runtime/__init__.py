@@ -1,1 +1,2 @@
-"""ROS-free execution pieces the nodes delegate to: requests, worker, stream, splice, gantry."""
+"""ROS-free planner execution the planner node delegates to: requests, jobs, worker, splice,
+timeline, stream, supervision, outcomes, the planner and its parameters."""

@@ -5,19 +5,21 @@ it, ``config/planner.yaml`` and the README's parameter table are checked against
 ``PlannerParameters.from_values`` validates a set of values with it (at start-up and on
 every ``ros2 param set``), naming the parameter in every error.
 
-``ParameterSpec`` and ``markdown_table`` serve every node (the gantry simulator's
-parameters are declared the same way). Print the README table with
+``ParameterSpec`` and ``markdown_table`` (``common.parameter_schema``) serve every node
+(the gantry simulator's parameters are declared the same way). Print the README table with
 ``python3 -m traj5455_ros.runtime.parameters``.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
 
+from ..common.joints import check_joint_names
+from ..common.parameter_schema import (ParameterError, ParameterSpec, checked_values,
+                                      markdown_table)
 from ..core.limits import Limits
 from ..core.methods import METHODS
 
@@ -33,75 +35,6 @@ COST_WEIGHTS = {"time": (), "time_jerk": ("time_weight", "jerk_weight"),
                 "time_energy": ("time_weight", "energy_weight")}
 
 WORKERS = ("thread", "process")
-
-
-class ParameterError(ValueError):
-    """A parameter value that cannot be used; the message names the parameter."""
-
-
-@dataclass(frozen=True)
-class ParameterSpec:
-    """One node parameter. ``kind``: "string", "string[]", "double", "double[]", "integer".
-
-    ``minimum``/``maximum`` bound a scalar (inclusive, declared to ROS as its range) or
-    every element of an array (checked here; ROS has no ranges for arrays).
-    """
-
-    name: str
-    kind: str
-    default: object
-    description: str
-    minimum: float | None = None
-    maximum: float | None = None
-    choices: tuple[str, ...] = ()
-    read_only: bool = False
-
-    @property
-    def constraints(self) -> str:
-        """The range or choices in words (the descriptor's additional_constraints)."""
-        words = []
-        if self.choices:
-            words.append("one of " + ", ".join(self.choices))
-        if self.minimum is not None and self.maximum is not None:
-            each = "each " if self.kind.endswith("[]") else ""
-            words.append(f"{each}in [{self.minimum:g}, {self.maximum:g}]")
-        if self.read_only:
-            words.append("read-only (set at start-up)")
-        return "; ".join(words)
-
-    def check(self, value) -> object:
-        """``value`` as this parameter's Python type (tuple for arrays), or ParameterError."""
-        if self.kind.endswith("[]"):
-            if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
-                raise ParameterError(f"{self.name}: must be a list, got {value!r}")
-            items = tuple(self._check_scalar(item, f"{self.name}[{index}]")
-                          for index, item in enumerate(value))
-            return items
-        return self._check_scalar(value, self.name)
-
-    def _check_scalar(self, value, field: str):
-        kind = self.kind.rstrip("[]")
-        if kind == "string":
-            if not isinstance(value, str):
-                raise ParameterError(f"{field}: must be a string, got {value!r}")
-            if self.choices and value not in self.choices:
-                raise ParameterError(
-                    f"{field}: {value!r} is not one of {', '.join(self.choices)}")
-            return value
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise ParameterError(f"{field}: must be a number, got {value!r}")
-        if kind == "integer":
-            if int(value) != value:
-                raise ParameterError(f"{field}: must be an integer, got {value!r}")
-            value = int(value)
-        else:
-            value = float(value)
-            if not math.isfinite(value):
-                raise ParameterError(f"{field}: must be finite, got {value!r}")
-        if self.minimum is not None and not self.minimum <= value <= self.maximum:
-            raise ParameterError(
-                f"{field}: {value:g} is outside [{self.minimum:g}, {self.maximum:g}]")
-        return value
 
 
 _LIMIT_RANGE = dict(minimum=1e-9, maximum=1e9)
@@ -165,27 +98,6 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
 )
 
 SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PLANNER_PARAMETERS}
-
-
-def checked_values(specs: Mapping[str, ParameterSpec], values: Mapping[str, object] | None,
-                   node: str) -> dict:
-    """Every parameter of ``specs``: its default overridden by ``values``, each checked."""
-    values = dict(values or {})
-    unknown = sorted(set(values) - set(specs))
-    if unknown:
-        raise ParameterError(f"{unknown[0]}: not a parameter of the {node}")
-    return {name: spec.check(values.get(name, spec.default)) for name, spec in specs.items()}
-
-
-def check_joint_names(names: tuple[str, ...]) -> None:
-    """At least one joint, none empty, none twice."""
-    if not names:
-        raise ParameterError("joint_names: must name at least one joint")
-    for index, name in enumerate(names):
-        if not name:
-            raise ParameterError(f"joint_names[{index}]: must not be empty")
-        if name in names[:index]:
-            raise ParameterError(f"joint_names: {name!r} is listed twice")
 
 
 @dataclass(frozen=True)
@@ -265,16 +177,6 @@ class PlannerParameters:
     def via_point_rows(self) -> np.ndarray:
         """(N, J) the via_points parameter as rows."""
         return np.array(self.via_points, dtype=float).reshape(-1, self.num_joints)
-
-
-def markdown_table(specs: Sequence[ParameterSpec]) -> str:
-    """A README table of a node's parameters, one row per spec in their order."""
-    rows = ["| parameter | type | default | range / choices | description |",
-            "|---|---|---|---|---|"]
-    for spec in specs:
-        rows.append(f"| `{spec.name}` | {spec.kind} | `{spec.default!r}` | "
-                    f"{spec.constraints} | {spec.description} |")
-    return "\n".join(rows)
 
 
 if __name__ == "__main__":

@@ -23,13 +23,13 @@ from functools import partial
 import numpy as np
 
 from ..core.errors import PlanningError
+from ..core.stop import first_stop
 from .job import VIA_STOP
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
 from .parameters import SPLICE_METHODS, PlannerParameters
 from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
                      planning_job, start_state)
-from .stop import first_stop
 from .stream import Setpoints, StreamSchedule, sample_segments
 from .supervision import Supervisor
 from .timeline import STOP, Segment, Timeline

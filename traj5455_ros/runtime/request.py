@@ -23,6 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..common.joints import joint_indices
 from ..core.boundary import BoundaryState
 from ..core.errors import PlanningError
 from ..core.inputs import as_float_array
@@ -70,30 +71,6 @@ def via_point_request(rows: np.ndarray, joint_names: Sequence[str]) -> RequestDa
     """The request of the via_points parameter: (N, J) rows in ``joint_names`` order."""
     return RequestData(tuple(joint_names),
                        tuple(PointData(tuple(float(v) for v in row)) for row in rows))
-
-
-def joint_indices(names: Sequence[str], configured: Sequence[str], field: str,
-                  allow_extra: bool = False) -> np.ndarray:
-    """(J,) index into ``names`` of each configured joint, or PlanningError.
-
-    ``allow_extra``: ``names`` may list joints beyond the configured ones (a robot's
-    full sensor_msgs/JointState), which are ignored.
-    """
-    names = list(names)
-    if not names:
-        raise PlanningError(f"{field}: empty; list the joints {', '.join(configured)}")
-    for index, name in enumerate(names):
-        if name in names[:index]:
-            raise PlanningError(f"{field}: joint {name!r} is listed twice")
-    if not allow_extra:
-        unknown = [name for name in names if name not in configured]
-        if unknown:
-            raise PlanningError(f"{field}: unknown joint {unknown[0]!r} "
-                                f"(configured: {', '.join(configured)})")
-    missing = [name for name in configured if name not in names]
-    if missing:
-        raise PlanningError(f"{field}: joint {missing[0]!r} is missing")
-    return np.array([names.index(name) for name in configured])
 
 
 def _values(values, order: np.ndarray, field: str, optional: bool) -> np.ndarray | None:

@@ -13,9 +13,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..core.inputs import as_float_array
+from ..common.joints import joint_indices
 from ..core.errors import PlanningError
-from .request import joint_indices
+from ..core.inputs import as_float_array
 
 
 class Supervisor:

@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from readme_tables import readme_table
-from traj5455_ros.runtime.gantry_model import GantryParameters
-from traj5455_ros.runtime.gantry_parameters import GANTRY_PARAMETERS, SPECS, \
-    GantryNodeParameters
-from traj5455_ros.runtime.node_parameter_file import load_node_parameters
-from traj5455_ros.runtime.parameters import ParameterError, markdown_table
+from traj5455_ros.cases.node_parameter_file import load_node_parameters
+from traj5455_ros.common.parameter_schema import ParameterError, markdown_table
 from traj5455_ros.share import config_file
+from traj5455_ros.simulation.gantry_model import GantryParameters
+from traj5455_ros.simulation.gantry_parameters import GANTRY_PARAMETERS, SPECS, \
+    GantryNodeParameters
 
 
 def test_table_and_record_name_the_same_parameters():
@@ -94,5 +94,5 @@ def test_markdown_table_has_a_row_per_parameter():
 
 
 def test_readme_table_matches_the_declaration():
-    assert readme_table("gantry", "traj5455_ros.runtime.gantry_parameters") == \
+    assert readme_table("gantry", "traj5455_ros.simulation.gantry_parameters") == \
         markdown_table(GANTRY_PARAMETERS)

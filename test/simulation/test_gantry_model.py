@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from traj5455_ros.runtime.gantry_model import (
+from traj5455_ros.simulation.gantry_model import (
     GantryCommandError,
     GantryModel,
     GantryParameterError,

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from traj5455_ros.runtime.gantry_command import CommandRefused, gantry_command
+from traj5455_ros.simulation.gantry_command import CommandRefused, gantry_command
 
 JOINTS = ("x", "y", "z")
 

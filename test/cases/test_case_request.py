@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from traj5455_ros.runtime.case_file import parse_case
-from traj5455_ros.runtime.case_request import CaseRequestError, case_limit_values, case_request
+from traj5455_ros.cases.case_file import parse_case
+from traj5455_ros.cases.case_request import CaseRequestError, case_limit_values, case_request
 from traj5455_ros.runtime.parameters import PlannerParameters
 from traj5455_ros.runtime.request import validate_request
 

@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from traj5455_ros.core import METHODS
-from traj5455_ros.runtime.case_file import (CASE_KEYS, REPETITIVE_KEYS, Case, CaseFileError,
+from traj5455_ros.cases.case_file import (CASE_KEYS, REPETITIVE_KEYS, Case, CaseFileError,
                                             RepetitiveCase, load_case_file, parse_case)
+from traj5455_ros.core import METHODS
 from traj5455_ros.share import config_file
 
 PAPER_LIMITS = (0.225, 2.4, 2.4)    # m/s, m/s², m/s³ on every axis (the paper's Table 1)

@@ -1,4 +1,4 @@
-"""A via-point case (``runtime.case_file``) as the planner's request and parameters.
+"""A via-point case (``cases.case_file``) as the planner's request and parameters.
 
 The case's via points become a request (``runtime.request.RequestData``); its start and
 end states ride on the first and last points' velocities and accelerations, which is all
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..runtime.request import PointData, RequestData
 from .case_file import Case
-from .request import PointData, RequestData
 
 __all__ = ["CaseRequestError", "case_limit_values", "case_request"]
 

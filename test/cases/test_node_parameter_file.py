@@ -2,7 +2,7 @@
 
 import pytest
 
-from traj5455_ros.runtime.node_parameter_file import NodeParameterFileError, \
+from traj5455_ros.cases.node_parameter_file import NodeParameterFileError, \
     load_node_parameters
 
 FILE = """\

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from traj5455_ros.runtime.closed_loop import ClosedLoopRun
-from traj5455_ros.runtime.execution_metrics import execution_metrics
 from traj5455_ros.runtime.outcome import Level, Outcome, OutcomeEvent
+from traj5455_ros.simulation.closed_loop import ClosedLoopRun
+from traj5455_ros.simulation.execution_metrics import execution_metrics
 
 STEP, PERIOD = 0.001, 0.01
 START, END, WINDOW = 0.5, 2.5, 0.5

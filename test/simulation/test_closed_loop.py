@@ -12,17 +12,19 @@ import math
 import numpy as np
 import pytest
 
+from traj5455_ros.cases.case_file import load_case_file, parse_case
+from traj5455_ros.cases.case_request import case_request
+from traj5455_ros.common.parameter_schema import ParameterError
 from traj5455_ros.core.optimization import plan_min_time
-from traj5455_ros.runtime.case_file import load_case_file, parse_case
-from traj5455_ros.runtime.case_request import case_request
-from traj5455_ros.runtime.closed_loop import SETTLE_TIME, ClosedLoopError, InlineExecutor, \
-    case_setup, run_closed_loop, simulate_case
-from traj5455_ros.runtime.execution_metrics import execution_metrics
-from traj5455_ros.runtime.gantry_parameters import GantryNodeParameters
+from traj5455_ros.core.stop import plan_stop
 from traj5455_ros.runtime.outcome import Outcome
-from traj5455_ros.runtime.parameters import ParameterError, PlannerParameters
-from traj5455_ros.runtime.stop import plan_stop
+from traj5455_ros.runtime.parameters import PlannerParameters
 from traj5455_ros.share import config_file
+from traj5455_ros.simulation.case_simulation import case_setup, simulate_case
+from traj5455_ros.simulation.closed_loop import SETTLE_TIME, ClosedLoopError, InlineExecutor, \
+    run_closed_loop
+from traj5455_ros.simulation.execution_metrics import execution_metrics
+from traj5455_ros.simulation.gantry_parameters import GantryNodeParameters
 
 CASES = ("pick_and_place", "circle")
 METHODS = ("5455", "spl3j")

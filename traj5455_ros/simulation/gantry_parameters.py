@@ -1,13 +1,14 @@
 """The gantry simulator node's parameters, declared once: name, type, default, range, description.
 
 ``GANTRY_PARAMETERS`` is the single source, in the planner's format (``ParameterSpec`` of
-``runtime.parameters``): the node declares its ROS parameters from it, ``config/gantry.yaml``
-and the README's table are checked against it, and ``GantryNodeParameters.from_values``
-validates a set of values with it, naming the parameter in every error. Defaults of the
+``common.parameter_schema``): the node declares its ROS parameters from it,
+``config/gantry.yaml`` and the README's table are checked against it, and
+``GantryNodeParameters.from_values`` validates a set of values with it, naming the
+parameter in every error. Defaults of the
 physics are those of ``GantryParameters``, so the model and the node cannot disagree.
 
 Every parameter is read-only: the plant's discretization is built once, at start-up.
-Print the README table with ``python3 -m traj5455_ros.runtime.gantry_parameters``.
+Print the README table with ``python3 -m traj5455_ros.simulation.gantry_parameters``.
 """
 
 from __future__ import annotations
@@ -17,9 +18,10 @@ from typing import Mapping
 
 import numpy as np
 
+from ..common.joints import check_joint_names
+from ..common.parameter_schema import (ParameterError, ParameterSpec, checked_values,
+                                      markdown_table)
 from .gantry_model import GantryModel, GantryParameterError, GantryParameters
-from .parameters import (ParameterError, ParameterSpec, check_joint_names, checked_values,
-                         markdown_table)
 
 _PHYSICS = GantryParameters()
 _POSITIVE = dict(minimum=1e-9, maximum=1e9)

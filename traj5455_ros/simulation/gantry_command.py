@@ -15,8 +15,8 @@ from typing import Sequence
 
 import numpy as np
 
+from ..common.joints import joint_indices
 from ..core.errors import PlanningError
-from .request import joint_indices
 
 __all__ = ["CommandRefused", "gantry_command"]
 

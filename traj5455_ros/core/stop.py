@@ -21,12 +21,12 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from ..core.boundary import BoundaryState
-from ..core.costs import make_cost
-from ..core.errors import InfeasibleError
-from ..core.interpolation import interpolate
-from ..core.optimization import FEASIBILITY_TOLERANCE
-from ..core.trajectory import Trajectory
+from .boundary import BoundaryState
+from .costs import make_cost
+from .errors import InfeasibleError
+from .interpolation import interpolate
+from .optimization import FEASIBILITY_TOLERANCE
+from .trajectory import Trajectory
 
 STOP_METHOD = "5455"    # with two via points: imposes v, a, j at both ends
 # |derivative| / limit below this counts as rest: such a state needs no stop.

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from traj5455_ros.runtime.step_clock import StepClock, StepClockError
+from traj5455_ros.simulation.step_clock import StepClock, StepClockError
 
 STEP = 5_000_000    # ns: 200 Hz
 

@@ -17,23 +17,19 @@ from __future__ import annotations
 
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
 
-from .case_file import Case
-from .case_request import case_limit_values, case_request
+from ..common.joints import joint_indices
+from ..runtime.outcome import FINAL, Outcome, OutcomeEvent
+from ..runtime.parameters import PlannerParameters
+from ..runtime.planner import Planner
+from ..runtime.request import RequestData
+from ..runtime.worker import PlanningWorker
 from .gantry_command import gantry_command
 from .gantry_model import GantryModel
-from .gantry_parameters import GantryNodeParameters
-from .outcome import FINAL, Outcome, OutcomeEvent
-from .parameters import PlannerParameters
-from .planner import Planner
-from .request import RequestData, joint_indices
-from .worker import PlanningWorker
 
-__all__ = ["CaseSetup", "ClosedLoopError", "ClosedLoopRun", "InlineExecutor", "case_setup",
-           "run_closed_loop", "simulate_case"]
+__all__ = ["ClosedLoopError", "ClosedLoopRun", "InlineExecutor", "run_closed_loop"]
 
 SETTLE_TIME = 0.5       # s simulated after the final outcome: the residual-vibration window
 TIMEOUT = 600.0         # s simulated without a final outcome: the run gives up
@@ -192,41 +188,3 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
         events=tuple(events), start_time=start_time, end_time=end_time,
         method=parameters.method, gantry_step=gantry.step_size,
         publish_period=period_ns / 1e9)
-
-
-
-@dataclass(frozen=True)
-class CaseSetup:
-    """Both nodes' parameters for a case: its joints and limits, the gantry at its start."""
-
-    planner: PlannerParameters
-    gantry: GantryNodeParameters
-
-
-def case_setup(case: Case, planner_values: Mapping[str, object] | None = None,
-               gantry_values: Mapping[str, object] | None = None) -> CaseSetup:
-    """``planner_values``/``gantry_values`` (node parameters, e.g. from config/planner.yaml
-    and config/gantry.yaml) with the case's joints, limits and first via point.
-
-    ParameterError names a parameter that does not fit the case; ClosedLoopError a case
-    that does not start at rest (the simulated gantry does).
-    """
-    if any(np.any(np.asarray(value) != 0) for value in
-           (case.start.velocity, case.start.acceleration, case.start.jerk)):
-        raise ClosedLoopError(f"{case.name}: start: the simulated gantry starts at rest; "
-                              "a case with a start velocity or acceleration cannot run")
-    planner = PlannerParameters.from_values({**(planner_values or {}),
-                                             **case_limit_values(case)})
-    gantry = GantryNodeParameters.from_values({
-        **(gantry_values or {}), "joint_names": list(case.joint_names),
-        "initial_positions": case.positions[0].tolist()})
-    return CaseSetup(planner, gantry)
-
-
-def simulate_case(case: Case, method: str, setup: CaseSetup | None = None,
-                  settle_time: float = SETTLE_TIME) -> ClosedLoopRun:
-    """``case`` planned with ``method`` and run on a gantry at rest at its first via point
-    (``setup``: default parameters of both nodes when None)."""
-    setup = setup or case_setup(case)
-    return run_closed_loop(case_request(case), setup.planner, setup.gantry.make_model(),
-                           setup.gantry.joint_names, settle_time=settle_time, method=method)

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..runtime.outcome import Outcome
 from .closed_loop import SETTLE_TIME, ClosedLoopRun
-from .outcome import Outcome
 
 __all__ = ["ExecutionMetrics", "execution_metrics"]
 
