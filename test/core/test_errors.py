@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from traj5455_ros.core import BoundaryState, PlanningError, interpolate
+from traj5455_ros.core.errors import EvaluationError
 
 GOOD = dict(positions=np.zeros((5, 2)), durations=np.ones(4))
 
@@ -40,5 +41,5 @@ def test_bad_input_is_named(problem, changes, words):
 @pytest.mark.parametrize("derivative, t", [(6, 0.5), (-1, 0.5), (0, -0.1), (0, 4.5)])
 def test_evaluate_refuses_out_of_range(derivative, t):
     trajectory = interpolate(**GOOD)
-    with pytest.raises(PlanningError):
+    with pytest.raises(EvaluationError):
         trajectory.evaluate(t, derivative)

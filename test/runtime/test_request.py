@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from traj5455_ros.common.joints import joint_indices
-from traj5455_ros.core.errors import PlanningError
+from traj5455_ros.core.errors import InputError, JointNamesError
 from traj5455_ros.runtime.request import (PointData, RequestData, validate_request,
                                           via_point_request)
 
@@ -118,7 +118,7 @@ BAD_REQUESTS = [
 
 @pytest.mark.parametrize("joint_names, point_list, words", BAD_REQUESTS)
 def test_bad_requests_are_rejected_naming_the_field(joint_names, point_list, words):
-    with pytest.raises(PlanningError) as raised:
+    with pytest.raises(InputError) as raised:
         validate(joint_names, point_list)
     for word in words:
         assert word in str(raised.value)
@@ -126,5 +126,5 @@ def test_bad_requests_are_rejected_naming_the_field(joint_names, point_list, wor
 
 def test_feedback_may_list_extra_joints_but_not_lack_one():
     assert list(joint_indices(["a", "z", "x", "y"], JOINTS, "name", allow_extra=True)) == [2, 3, 1]
-    with pytest.raises(PlanningError, match="name: joint 'y' is missing"):
+    with pytest.raises(JointNamesError, match="name: joint 'y' is missing"):
         joint_indices(["x", "z"], JOINTS, "name", allow_extra=True)

@@ -35,6 +35,7 @@ import numpy as np
 import yaml
 
 from traj5455_ros.core import METHODS, BoundaryState, Limits
+from traj5455_ros.core.errors import InputError
 
 CASE_KEYS = ("name", "units", "method", "joint_names", "positions", "limits", "start", "end")
 REPETITIVE_KEYS = ("name", "units", "method", "joint_names", "speed_up", "cycle", "slow_down",
@@ -43,7 +44,7 @@ QUANTITIES = ("velocity", "acceleration", "jerk")
 MIN_POINTS = {"positions": 2, "speed_up": 2, "cycle": 3, "slow_down": 2}
 
 
-class CaseFileError(ValueError):
+class CaseFileError(InputError):
     """A case file that cannot be used; ``field`` is the offending key path ('' for the file)."""
 
     def __init__(self, source: str, field: str, problem: str):

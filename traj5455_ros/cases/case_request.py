@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.errors import InputError
 from ..runtime.request import PointData, RequestData
 from .case_file import Case
 
 __all__ = ["CaseRequestError", "case_limit_values", "case_request"]
 
 
-class CaseRequestError(ValueError):
+class CaseRequestError(InputError):
     """A case the planner's request cannot express; the message names the field."""
 
 

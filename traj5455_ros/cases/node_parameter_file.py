@@ -12,12 +12,13 @@ from pathlib import Path
 
 import yaml
 
+from ..core.errors import InputError
 __all__ = ["NodeParameterFileError", "load_node_parameters"]
 
 _WILDCARDS = ("/**", "**")
 
 
-class NodeParameterFileError(ValueError):
+class NodeParameterFileError(InputError):
     """A parameter file that cannot be read; the message names the file and the problem."""
 
 

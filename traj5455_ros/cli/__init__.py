@@ -13,8 +13,7 @@ import os
 import sys
 
 from traj5455_ros import __version__
-from traj5455_ros.cases.case_file import CaseFileError
-from traj5455_ros.core import InfeasibleError, PlanningError
+from traj5455_ros.core import InfeasibleError, InputError
 
 from .arguments import OneLineParser
 from .errors import EXIT_INFEASIBLE, EXIT_USAGE, CliError
@@ -64,11 +63,9 @@ def main(argv: list[str] | None = None) -> int:
         return args.run(args)
     except CliError as error:
         return _fail(prog, str(error), error.exit_code)
-    except CaseFileError as error:
-        return _fail(prog, str(error), EXIT_USAGE)
     except InfeasibleError as error:
         return _fail(prog, f"infeasible: {error}", EXIT_INFEASIBLE)
-    except PlanningError as error:
+    except InputError as error:
         return _fail(prog, str(error), EXIT_USAGE)
     except KeyboardInterrupt:
         return _fail(prog, "interrupted", 130)

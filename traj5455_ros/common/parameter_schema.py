@@ -14,8 +14,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from ..core.errors import InputError
 
-class ParameterError(ValueError):
+
+class ParameterError(InputError):
     """A parameter value that cannot be used; the message names the parameter."""
 
 

@@ -1,7 +1,7 @@
 """The ROS-free core: interpolants, exact peaks, planning. Imports neither rclpy nor messages."""
 
 from .boundary import BoundaryState
-from .errors import InfeasibleError, PlanningError
+from .errors import InfeasibleError, InputError, PlanningError, Traj5455Error
 from .interpolation import interpolate
 from .limits import Limits, check_limits
 from .methods import METHODS
@@ -10,6 +10,6 @@ from .optimization import Plan, plan_min_time
 from .repetitive import RepetitivePlan, plan_repetitive
 from .trajectory import Peaks, Trajectory
 
-__all__ = ["BoundaryState", "InfeasibleError", "Limits", "check_limits", "METHODS", "Peaks", "PlanningError",
+__all__ = ["BoundaryState", "InfeasibleError", "InputError", "Limits", "check_limits", "METHODS", "Peaks", "PlanningError",
            "Trajectory", "interpolate", "TrajectoryMetrics", "trajectory_metrics",
-           "Plan", "plan_min_time", "RepetitivePlan", "plan_repetitive"]
+           "Plan", "plan_min_time", "RepetitivePlan", "plan_repetitive", "Traj5455Error"]

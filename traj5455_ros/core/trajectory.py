@@ -9,7 +9,7 @@ import numpy as np
 from scipy.interpolate import PPoly
 
 from .assembly import W
-from .errors import PlanningError
+from .errors import EvaluationError, PlanningError
 from .methods import Layout
 from .peaks import piece_peaks
 
@@ -63,11 +63,11 @@ class Trajectory:
     def evaluate(self, t, derivative: int = 0) -> np.ndarray:
         """The derivative-th time derivative at times t: (len(t), J), or (J,) for scalar t."""
         if derivative not in range(W):
-            raise PlanningError(f"derivative: must be 0 to {W - 1}, got {derivative!r}")
+            raise EvaluationError(f"derivative: must be 0 to {W - 1}, got {derivative!r}")
         times = np.asarray(t, dtype=float)
         slack = _TIME_SLACK * max(1.0, self.duration)
         if not np.all((times >= -slack) & (times <= self.duration + slack)):
-            raise PlanningError(
+            raise EvaluationError(
                 f"t: must lie in [0, {self.duration:g}] s (the trajectory's duration)")
         return self._ppoly(np.clip(times, 0.0, self.duration), nu=derivative)
 

@@ -36,7 +36,7 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from ..common.parameter_schema import ParameterError
-from ..core.errors import PlanningError
+from ..core.errors import FeedbackError
 from ..runtime.outcome import Outcome
 from ..runtime.parameters import PLANNER_PARAMETERS, PlannerParameters
 from ..runtime.planner import Planner
@@ -101,7 +101,7 @@ class PlannerNode(Node):
     def _on_feedback(self, message: JointState) -> None:
         try:
             self._planner.feedback(*conversions.joint_state_values(message), self._now())
-        except PlanningError as error:
+        except FeedbackError as error:
             self.get_logger().warning(f"ignoring feedback: {error}", throttle_duration_sec=5.0)
 
     def _on_plan(self, request: Trigger.Request, response: Trigger.Response):

@@ -14,6 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum, IntEnum
 
+from ..core.errors import Traj5455Error
+
 
 class Outcome(str, Enum):
     PLANNED = "planned"
@@ -47,7 +49,7 @@ DEFAULT_LEVEL = {Outcome.PLANNED: Level.OK, Outcome.COMPLETED: Level.OK,
                  Outcome.REJECTED: Level.ERROR, Outcome.ABORTED: Level.ERROR}
 
 
-class LifecycleError(RuntimeError):
+class LifecycleError(Traj5455Error, RuntimeError):
     """A transition the lifecycle does not allow: a bug in the caller, not bad input."""
 
 

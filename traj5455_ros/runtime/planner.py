@@ -22,7 +22,8 @@ from functools import partial
 
 import numpy as np
 
-from ..core.errors import PlanningError
+from ..common.parameter_schema import ParameterError
+from ..core.errors import InputError, PlanningError
 from ..core.stop import first_stop
 from .job import VIA_STOP
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
@@ -106,7 +107,7 @@ class Planner:
             try:
                 request = validate_request(data, self._parameters.joint_names,
                                            self._parameters.limit_table)
-            except PlanningError as error:
+            except InputError as error:
                 self._record(request_id, Outcome.REJECTED, str(error), now)
                 return request_id
             self._plan(request_id, request, now, attempt=0)
@@ -141,7 +142,7 @@ class Planner:
             return f"stopping: at rest in {at_rest - now:.3g} s"
 
     def feedback(self, names, positions, now: float) -> None:
-        """A measured joint state (names, positions); PlanningError if unusable."""
+        """A measured joint state (names, positions); FeedbackError if unusable."""
         with self._lock:
             segment = self._timeline.segment_at(now)
             tracked = segment is not None and segment.request_id is not None \
@@ -154,7 +155,7 @@ class Planner:
         with self._lock:
             if (parameters.joint_names != self._parameters.joint_names
                     or parameters.publish_rate != self._parameters.publish_rate):
-                raise PlanningError("joint_names, publish_rate: fixed after start-up")
+                raise ParameterError("joint_names, publish_rate: fixed after start-up")
             self._parameters = parameters
             self._stream.window_size = parameters.window_size
             self._supervisor.feedback_timeout = parameters.feedback_timeout

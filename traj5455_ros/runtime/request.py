@@ -131,7 +131,8 @@ def check_state_within_limits(state: BoundaryState | None, limits: np.ndarray, f
 
 def validate_request(data: RequestData, joint_names: Sequence[str],
                      limits: np.ndarray) -> Request:
-    """The request in ``joint_names`` order, or PlanningError naming the field.
+    """The request in ``joint_names`` order, or PlanningError (JointNamesError for its
+    joint_names) naming the field.
 
     ``limits`` (3, J): start and end states beyond them are rejected here, with the
     request's field names, before any planning.

@@ -14,7 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from ..common.joints import joint_indices
-from ..core.errors import PlanningError
+from ..core.errors import FeedbackError, InputError
 from ..core.inputs import as_float_array
 
 
@@ -31,11 +31,14 @@ class Supervisor:
     def record(self, names: Sequence[str], positions: Sequence[float], now: float,
                commanded: np.ndarray | None) -> None:
         """A feedback message; ``commanded`` (J,) the position commanded now, or None when
-        no motion runs. PlanningError (the message is ignored) for bad names or values."""
-        order = joint_indices(names, self.joint_names, "feedback.name", allow_extra=True)
-        values = as_float_array(positions, "feedback.position")
+        no motion runs. FeedbackError (the message is ignored) for bad names or values."""
+        try:
+            order = joint_indices(names, self.joint_names, "feedback.name", allow_extra=True)
+            values = as_float_array(positions, "feedback.position")
+        except InputError as error:
+            raise FeedbackError(str(error)) from None
         if values.shape != (len(names),):
-            raise PlanningError(f"feedback.position: need {len(names)} values "
+            raise FeedbackError(f"feedback.position: need {len(names)} values "
                                 f"(one per name), got {values.size}")
         self._position, self._time = values[order], now
         self._error = None if commanded is None else np.abs(self._position - commanded)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..common.joints import joint_indices
+from ..core.errors import InputError
 from ..runtime.outcome import FINAL, Outcome, OutcomeEvent
 from ..runtime.parameters import PlannerParameters
 from ..runtime.planner import Planner
@@ -35,7 +36,7 @@ SETTLE_TIME = 0.5       # s simulated after the final outcome: the residual-vibr
 TIMEOUT = 600.0         # s simulated without a final outcome: the run gives up
 
 
-class ClosedLoopError(ValueError):
+class ClosedLoopError(InputError):
     """Planner and gantry set up so that they cannot run together; names the field."""
 
 

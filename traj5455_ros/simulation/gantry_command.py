@@ -16,12 +16,12 @@ from typing import Sequence
 import numpy as np
 
 from ..common.joints import joint_indices
-from ..core.errors import PlanningError
+from ..core.errors import InputError, JointNamesError
 
 __all__ = ["CommandRefused", "gantry_command"]
 
 
-class CommandRefused(ValueError):
+class CommandRefused(InputError):
     """A stream message the gantry ignores; the message names the field and the problem."""
 
 
@@ -35,7 +35,7 @@ def gantry_command(message_joints: Sequence[str], first_positions: Sequence[floa
     """
     try:
         order = joint_indices(message_joints, joint_names, "joint_names")
-    except PlanningError as error:
+    except JointNamesError as error:
         raise CommandRefused(str(error)) from None
     if first_positions is None:
         raise CommandRefused("points: empty; the first point is the command")

@@ -41,6 +41,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
+from ..core.errors import InputError
+
 __all__ = [
     "GantryCommandError",
     "GantryModel",
@@ -53,11 +55,11 @@ PerAxis = Union[float, Sequence[float]]
 """A scalar applied to every axis, or one value per axis."""
 
 
-class GantryParameterError(ValueError):
+class GantryParameterError(InputError):
     """A model parameter (or constructor argument) is invalid; the message names the field."""
 
 
-class GantryCommandError(ValueError):
+class GantryCommandError(InputError):
     """A command of the wrong shape or type (a caller bug, unlike a non-finite value)."""
 
 

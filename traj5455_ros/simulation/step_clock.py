@@ -10,10 +10,12 @@ exactly ``anchor + k * step`` however long the node runs.
 
 from __future__ import annotations
 
+from ..core.errors import InputError
+
 __all__ = ["StepClock", "StepClockError"]
 
 
-class StepClockError(ValueError):
+class StepClockError(InputError):
     """A step clock set up with an unusable period or catch-up bound; names the field."""
 
 
