@@ -1,6 +1,8 @@
 """Messages ↔ the runtime's plain data, and parameter specs ↔ ROS parameter declarations.
 
-Shared by the nodes; the only knowledge of message fields outside the node classes.
+Shared by the nodes, both ways: the planner reads requests and writes outcomes,
+``send_via_points`` writes requests and reads outcomes. The only knowledge of message
+fields outside the node classes (the gantry's own messages are ``gantry_conversions``).
 Clock times: the runtime counts seconds from an epoch (the node's start), which keeps
 float precision at the nanosecond level that seconds since 1970 would lose.
 """
@@ -65,6 +67,19 @@ def request_data(message: JointTrajectory) -> RequestData:
               for point in message.points))
 
 
+def request_message(data: RequestData) -> JointTrajectory:
+    """The JointTrajectory that ``request_data`` reads back as ``data``."""
+    message = JointTrajectory()
+    message.joint_names = list(data.joint_names)
+    message.points = [
+        JointTrajectoryPoint(positions=[float(v) for v in point.positions],
+                             velocities=[float(v) for v in point.velocities],
+                             accelerations=[float(v) for v in point.accelerations],
+                             time_from_start=duration_msg(point.time_from_start))
+        for point in data.points]
+    return message
+
+
 def joint_trajectory(setpoints: Setpoints, clock: ClockEpoch) -> JointTrajectory:
     """The stream or plan message: header.stamp = setpoints.stamp, one point per sample."""
     message = JointTrajectory()
@@ -97,6 +112,11 @@ def outcome_status(event: OutcomeEvent, name: str) -> DiagnosticStatus:
     if event.reason:
         values["reason"] = event.reason
     return diagnostic_status(event.level, name, event.outcome.value, values)
+
+
+def outcome_fields(status: DiagnosticStatus) -> tuple[str, dict[str, str]]:
+    """The outcome word and the key/values of a planner's ~/outcome message."""
+    return status.message, {pair.key: pair.value for pair in status.values}
 
 
 def diagnostic_array(statuses: Iterable[DiagnosticStatus], stamp: Time) -> DiagnosticArray:

@@ -31,7 +31,7 @@ from ..cases.case_file import Case, CaseFileError, load_case_file
 from ..cases.case_request import CaseRequestError, case_limit_values, case_request
 from ..runtime.outcome import FINAL, Outcome
 from ..runtime.request import RequestData
-from .gantry_conversions import outcome_fields, request_message
+from .conversions import outcome_fields, request_message
 
 PROG = "send_via_points"
 DEFAULT_PLANNER = "traj5455_planner"
