@@ -36,11 +36,11 @@ import yaml
 
 from traj5455_ros.core import METHODS, BoundaryState, Limits
 from traj5455_ros.core.errors import InputError
+from traj5455_ros.core.limits import QUANTITIES
 
 CASE_KEYS = ("name", "units", "method", "joint_names", "positions", "limits", "start", "end")
 REPETITIVE_KEYS = ("name", "units", "method", "joint_names", "speed_up", "cycle", "slow_down",
                    "repetitions", "limits")
-QUANTITIES = ("velocity", "acceleration", "jerk")
 MIN_POINTS = {"positions": 2, "speed_up": 2, "cycle": 3, "slow_down": 2}
 
 

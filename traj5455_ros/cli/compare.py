@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from traj5455_ros.cases.case_file import Case
 from traj5455_ros.core import (InfeasibleError, Plan, PlanningError, TrajectoryMetrics,
                                plan_min_time, trajectory_metrics)
+from traj5455_ros.core.limits import QUANTITIES
 
 from .arguments import add_case_argument, add_method_arguments, via_point_case
 from .errors import EXIT_INFEASIBLE, EXIT_USAGE, CliError
@@ -90,7 +91,7 @@ def _row_units(units: str | None) -> dict:
 def _limits_line(case: Case) -> str:
     limits = case.limits.per_joint(len(case.joint_names))
     parts = []
-    for order, (name, row) in enumerate(zip(("velocity", "acceleration", "jerk"), limits),
+    for order, (name, row) in enumerate(zip(QUANTITIES, limits),
                                         start=1):
         values = f"{row[0]:g}" if (row == row[0]).all() else "/".join(f"{v:g}" for v in row)
         parts.append(f"{name} {values} {quantity_unit(case.units, order)}")

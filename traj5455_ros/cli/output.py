@@ -10,10 +10,11 @@ from typing import TextIO
 import numpy as np
 
 from traj5455_ros.core import Trajectory
+from traj5455_ros.core.limits import QUANTITIES
 
 from .errors import CliError
 
-QUANTITY_NAMES = ("position", "velocity", "acceleration", "jerk")
+QUANTITY_NAMES = ("position",) + QUANTITIES
 _POWERS = ("", "", "²", "³")
 # More rows than this is a typo in --rate, not a wish: ten million lines of text.
 MAX_CSV_ROWS = 10_000_000

@@ -96,6 +96,12 @@ def checked_values(specs: Mapping[str, ParameterSpec], values: Mapping[str, obje
     return {name: spec.check(values.get(name, spec.default)) for name, spec in specs.items()}
 
 
+def one_or_per_joint(values: tuple[float, ...]) -> float | tuple[float, ...]:
+    """A "one value for all joints, or one per joint" array parameter as the core and the
+    gantry model take it: the single value itself, or the tuple."""
+    return values[0] if len(values) == 1 else values
+
+
 def markdown_table(specs: Sequence[ParameterSpec]) -> str:
     """A README table of a node's parameters, one row per spec in their order."""
     rows = ["| parameter | type | default | range / choices | description |",

@@ -8,6 +8,7 @@ from .assembly import System
 from .boundary import BoundaryState
 from .errors import PlanningError
 from .inputs import as_durations, as_positions
+from .limits import QUANTITIES
 from .methods import Method, get_method
 from .trajectory import Trajectory
 
@@ -23,11 +24,10 @@ def boundary_derivatives(method: Method, num_joints: int, start: BoundaryState,
         if not isinstance(state, BoundaryState):
             raise PlanningError(f"{field}: must be a BoundaryState, got {type(state).__name__}")
         derivatives = state.derivatives(num_joints, field)
-        names = ("velocity", "acceleration", "jerk")
         for order in range(orders, 3):
             if np.any(derivatives[order] != 0):
                 raise PlanningError(
-                    f"{field}.{names[order]}: method {method.name!r} cannot impose it "
+                    f"{field}.{QUANTITIES[order]}: method {method.name!r} cannot impose it "
                     f"(it must be 0); 5455, 5555 and bspl5j impose the jerk at both ends")
         states.append(derivatives)
     return states[0], states[1]

@@ -18,6 +18,7 @@ import numpy as np
 from .assembly import W
 from .costs import make_cost
 from .errors import PlanningError
+from .limits import QUANTITIES
 from .peaks import derivative_polynomial
 from .trajectory import Peaks, Trajectory
 
@@ -86,7 +87,7 @@ class TrajectoryMetrics:
             "max_jerk_step": self.max_jerk_step,
             "end_jerk": self.end_jerk,
             "peaks": {name: getattr(self.peaks, name).tolist()
-                      for name in ("velocity", "acceleration", "jerk")},
+                      for name in QUANTITIES},
         }
 
 

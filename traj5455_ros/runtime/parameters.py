@@ -19,7 +19,7 @@ import numpy as np
 
 from ..common.joints import check_joint_names
 from ..common.parameter_schema import (ParameterError, ParameterSpec, checked_values,
-                                      markdown_table)
+                                      markdown_table, one_or_per_joint)
 from ..core.limits import Limits
 from ..core.methods import METHODS
 
@@ -154,10 +154,8 @@ class PlannerParameters:
 
     @property
     def limits(self) -> Limits:
-        def per_joint(values):
-            return values[0] if len(values) == 1 else np.array(values)
-        return Limits(per_joint(self.max_velocity), per_joint(self.max_acceleration),
-                      per_joint(self.max_jerk))
+        return Limits(one_or_per_joint(self.max_velocity),
+                      one_or_per_joint(self.max_acceleration), one_or_per_joint(self.max_jerk))
 
     @property
     def limit_table(self) -> np.ndarray:

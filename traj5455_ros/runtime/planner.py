@@ -24,6 +24,7 @@ import numpy as np
 
 from ..common.parameter_schema import ParameterError
 from ..core.errors import InputError, PlanningError
+from ..core.limits import QUANTITIES
 from ..core.stop import first_stop
 from .job import VIA_STOP
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
@@ -284,7 +285,7 @@ class Planner:
             "compute_time": f"{result.compute_seconds:.4g}", "iterations": str(motion.iterations),
             "status": motion.status, "start": job.start_source, "splice": motion.splice,
             **{f"peak_{name}": _numbers(peak) for name, peak in
-               zip(("velocity", "acceleration", "jerk"), motion.peaks())},
+               zip(QUANTITIES, motion.peaks())},
         }
         reason, level = self._planned_reason(job.start_source, motion.splice)
         if finished.superseded:

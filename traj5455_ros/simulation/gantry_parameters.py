@@ -20,7 +20,7 @@ import numpy as np
 
 from ..common.joints import check_joint_names
 from ..common.parameter_schema import (ParameterError, ParameterSpec, checked_values,
-                                      markdown_table)
+                                      markdown_table, one_or_per_joint)
 from .gantry_model import GantryModel, GantryParameterError, GantryParameters
 
 _PHYSICS = GantryParameters()
@@ -149,14 +149,11 @@ class GantryNodeParameters:
 
     def physics(self) -> GantryParameters:
         """The plant's parameters (single values broadcast to every joint by the model)."""
-        def per_joint(values: tuple[float, ...]):
-            return values[0] if len(values) == 1 else values
-
         rigid = set(self.rigid_joints)
-        limits = {name: per_joint(getattr(self, name)) if getattr(self, name) else None
+        limits = {name: one_or_per_joint(getattr(self, name)) if getattr(self, name) else None
                   for name in _OPTIONAL}
         return GantryParameters(
-            **{name: per_joint(getattr(self, name)) for name in _BROADCAST},
+            **{name: one_or_per_joint(getattr(self, name)) for name in _BROADCAST},
             mode_axes=tuple(j for j, name in enumerate(self.joint_names) if name not in rigid),
             noise_std=self.noise_std, velocity_noise_std=self.velocity_noise_std,
             acceleration_noise_std=self.acceleration_noise_std, seed=self.seed, **limits)
