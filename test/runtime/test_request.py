@@ -84,7 +84,7 @@ NAN, INF = math.nan, math.inf
 
 # (joint_names, points, words the reason must contain)
 BAD_REQUESTS = [
-    ((), points([0, 0, 0]), ["joint_names", "empty"]),
+    ((), points([0, 0, 0]), ["joint_names", "at least one joint", "configured: x, y, z"]),
     (("x", "y"), points([0, 0]), ["joint_names", "'z'", "missing"]),
     (("x", "y", "w"), points([0, 0, 0]), ["joint_names", "unknown", "'w'"]),
     (("x", "y", "z", "w"), points([0, 0, 0, 0]), ["joint_names", "unknown", "'w'"]),

@@ -24,7 +24,7 @@ def test_positions_are_put_in_the_gantry_order(names, positions, expected):
     (["x", "y"], [0.0, 0.0], "joint 'z' is missing"),
     (["x", "y", "z", "w"], [0.0, 0.0, 0.0, 0.0], "unknown joint 'w'"),
     (["x", "x", "z"], [0.0, 0.0, 0.0], "listed twice"),
-    ([], [], "empty"),
+    ([], [], "at least one joint"),
     (["x", "y", "z"], None, "points: empty"),
     (["x", "y", "z"], [0.0, 0.0], "need 3 values"),
     (["x", "y", "z"], [0.0, math.nan, 0.0], "joint 'y' is nan"),

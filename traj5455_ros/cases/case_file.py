@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from traj5455_ros.common.joints import joint_names_problem
 from traj5455_ros.core import METHODS, BoundaryState, Limits
 from traj5455_ros.core.errors import InputError
 from traj5455_ros.core.limits import QUANTITIES
@@ -222,19 +223,17 @@ class _Checker:
 
     def joint_names(self, document: dict) -> tuple[str, ...]:
         names = self.required(document, "joint_names")
-        if not isinstance(names, list) or not names:
-            self.fail("joint_names", f"must be a non-empty list of names, got {_describe(names)}")
+        if not isinstance(names, list):
+            self.fail("joint_names", f"must be a list of names, got {_describe(names)}")
         for index, name in enumerate(names):
             if not isinstance(name, str):
                 self.fail(f"joint_names[{index}]",
                           f"must be a string, got {_describe(name)}: quote the name "
                           "(e.g. 'y'), since YAML reads some unquoted words and numbers "
                           "as booleans or numbers")
-            if not name.strip():
-                self.fail(f"joint_names[{index}]", "must not be empty")
-        duplicates = sorted({name for name in names if names.count(name) > 1})
-        if duplicates:
-            self.fail("joint_names", f"names must be unique; repeated: {', '.join(duplicates)}")
+        problem = joint_names_problem(names)
+        if problem:
+            self.fail(f"joint_names{problem[0]}", problem[1])
         return tuple(names)
 
     def points(self, document: dict, field: str, num_joints: int) -> np.ndarray:

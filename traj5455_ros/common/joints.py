@@ -1,4 +1,5 @@
-"""Joint-name checks shared by the planner, the gantry and the nodes."""
+"""The joint-name rules, once: for the nodes' joint_names parameters, case files, requests,
+feedback and the gantry's commands."""
 
 from __future__ import annotations
 
@@ -10,15 +11,28 @@ from ..core.errors import JointNamesError
 from .parameter_schema import ParameterError
 
 
-def check_joint_names(names: tuple[str, ...]) -> None:
-    """At least one joint, none empty, none twice."""
+def joint_names_problem(names: Sequence[str]) -> tuple[str, str] | None:
+    """The first thing wrong with a list of joint names as (where, problem), or None.
+
+    A usable list names at least one joint, none blank, none twice. ``where`` is "" (the
+    list) or "[i]" (its i-th name), to follow the caller's field name.
+    """
+    names = list(names)
     if not names:
-        raise ParameterError("joint_names: must name at least one joint")
+        return "", "must name at least one joint"
     for index, name in enumerate(names):
-        if not name:
-            raise ParameterError(f"joint_names[{index}]: must not be empty")
+        if not name.strip():
+            return f"[{index}]", "must not be empty"
         if name in names[:index]:
-            raise ParameterError(f"joint_names: {name!r} is listed twice")
+            return "", f"{name!r} is listed twice"
+    return None
+
+
+def check_joint_names(names: tuple[str, ...]) -> None:
+    """ParameterError unless the joint_names parameter follows the joint-name rules."""
+    problem = joint_names_problem(names)
+    if problem:
+        raise ParameterError(f"joint_names{problem[0]}: {problem[1]}")
 
 
 def joint_indices(names: Sequence[str], configured: Sequence[str], field: str,
@@ -29,11 +43,10 @@ def joint_indices(names: Sequence[str], configured: Sequence[str], field: str,
     full sensor_msgs/JointState), which are ignored.
     """
     names = list(names)
-    if not names:
-        raise JointNamesError(f"{field}: empty; list the joints {', '.join(configured)}")
-    for index, name in enumerate(names):
-        if name in names[:index]:
-            raise JointNamesError(f"{field}: joint {name!r} is listed twice")
+    problem = joint_names_problem(names)
+    if problem:
+        raise JointNamesError(f"{field}{problem[0]}: {problem[1]} "
+                              f"(configured: {', '.join(configured)})")
     if not allow_extra:
         unknown = [name for name in names if name not in configured]
         if unknown:
