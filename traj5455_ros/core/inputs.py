@@ -1,20 +1,26 @@
-"""Conversion of user input to checked float arrays; errors name the field."""
+"""Conversion of user input to checked float arrays; errors name the field.
+
+``as_float_array`` and ``per_joint`` raise a PlanningError by default; a caller outside
+planning passes its own ``error`` class (the gantry model its GantryParameterError), and
+``finite=False`` where an infinity means something (an open position limit).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .errors import PlanningError
+from .errors import InputError, PlanningError
 
 
-def as_float_array(value, field: str) -> np.ndarray:
-    """``value`` as a float array, or a PlanningError saying why it is not numeric."""
+def as_float_array(value, field: str, error: type[InputError] = PlanningError,
+                   finite: bool = True) -> np.ndarray:
+    """``value`` as a float array, or ``error`` saying why it is not numeric (or finite)."""
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise PlanningError(f"{field}: must be numbers in a rectangular array") from None
-    if not np.all(np.isfinite(array)):
-        raise PlanningError(f"{field}: must be finite (found NaN or inf)")
+        raise error(f"{field}: must be numbers in a rectangular array") from None
+    if finite and not np.all(np.isfinite(array)):
+        raise error(f"{field}: must be finite (found NaN or inf)")
     return array
 
 
@@ -41,12 +47,13 @@ def as_durations(durations, num_segments: int, field: str = "durations") -> np.n
     return array
 
 
-def per_joint(value, num_joints: int, field: str) -> np.ndarray:
+def per_joint(value, num_joints: int, field: str, error: type[InputError] = PlanningError,
+              finite: bool = True) -> np.ndarray:
     """A scalar broadcast to every joint, or one value per joint, as a (J,) array."""
-    array = as_float_array(value, field)
+    array = as_float_array(value, field, error, finite)
     if array.ndim == 0:
         return np.full(num_joints, float(array))
     if array.shape != (num_joints,):
-        raise PlanningError(
+        raise error(
             f"{field}: need one value or {num_joints} (one per joint), got {array.size}")
     return array

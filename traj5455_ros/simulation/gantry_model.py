@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
 from ..core.errors import InputError
+from ..core.inputs import as_float_array, per_joint
 
 __all__ = [
     "GantryCommandError",
@@ -70,12 +71,7 @@ def _fmt(value: float) -> str:
 def _as_float_array(name: str, value: object) -> NDArray[np.float64]:
     if value is None:
         raise GantryParameterError(f"{name}: must be given, got None")
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise GantryParameterError(
-            f"{name}: must be a number or a sequence of numbers, got {value!r}"
-        ) from exc
+    array = as_float_array(value, name, GantryParameterError, finite=False)
     if array.ndim > 1:
         raise GantryParameterError(
             f"{name}: must be a scalar or a 1-D sequence, got shape {array.shape}"
@@ -107,17 +103,6 @@ def _normalize_limit(name: str, value: object, open_side: float) -> float | tupl
         if math.isnan(v) or v == -open_side:
             raise GantryParameterError(f"{name}: must be finite or {_fmt(open_side)}, got {_fmt(v)}")
     return float(array) if array.ndim == 0 else tuple(float(v) for v in array)
-
-
-def _per_axis(name: str, value: float | tuple[float, ...], num_axes: int) -> NDArray[np.float64]:
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return np.full(num_axes, float(array))
-    if array.size != num_axes:
-        raise GantryParameterError(
-            f"{name}: expected {num_axes} values (one per axis), got {array.size}"
-        )
-    return array.copy()
 
 
 def _check_ordered(low: NDArray[np.float64], high: NDArray[np.float64]) -> None:
@@ -303,13 +288,16 @@ class GantryModel:
         num_axes = x0.size
         p = parameters
 
-        wn = _per_axis("servo_bandwidth", p.servo_bandwidth, num_axes)
-        zn = _per_axis("servo_damping", p.servo_damping, num_axes)
-        wm = 2.0 * math.pi * _per_axis("mode_frequency", p.mode_frequency, num_axes)
-        zm = _per_axis("mode_damping", p.mode_damping, num_axes)
-        masses = _per_axis("masses", p.masses, num_axes)
-        low = _per_axis("position_min", -math.inf if p.position_min is None else p.position_min, num_axes)
-        high = _per_axis("position_max", math.inf if p.position_max is None else p.position_max, num_axes)
+        def per_axis(name: str, value: object) -> NDArray[np.float64]:
+            return per_joint(value, num_axes, name, GantryParameterError, finite=False)
+
+        wn = per_axis("servo_bandwidth", p.servo_bandwidth)
+        zn = per_axis("servo_damping", p.servo_damping)
+        wm = 2.0 * math.pi * per_axis("mode_frequency", p.mode_frequency)
+        zm = per_axis("mode_damping", p.mode_damping)
+        masses = per_axis("masses", p.masses)
+        low = per_axis("position_min", -math.inf if p.position_min is None else p.position_min)
+        high = per_axis("position_max", math.inf if p.position_max is None else p.position_max)
         _check_ordered(low, high)
         outside = (x0 < low) | (x0 > high)
         if np.any(outside):
@@ -475,10 +463,7 @@ class GantryModel:
     # -- internals -----------------------------------------------------------------------------
 
     def _as_command(self, command: ArrayLike) -> NDArray[np.float64]:
-        try:
-            u = np.asarray(command, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise GantryCommandError(f"command: must be {self._num_axes} numbers, got {command!r}") from exc
+        u = as_float_array(command, "command", GantryCommandError, finite=False)
         if u.shape != (self._num_axes,):
             raise GantryCommandError(
                 f"command: expected shape ({self._num_axes},), got {u.shape}"
