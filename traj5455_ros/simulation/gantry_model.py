@@ -6,7 +6,7 @@ ROS-free and numpy-only at run time. Per axis ``j`` (SI units: m, s, kg):
   ``x'' = wn^2 (u(t - h) - x) - 2 zeta wn x'`` where ``wn`` is ``servo_bandwidth``
   [rad/s], ``zeta`` is ``servo_damping`` and ``h`` is the step. The input is held
   constant between samples (zero-order hold) and arrives one sample late: a command
-  passed to :meth:`GantryModel.step` at time ``t_k`` starts acting at ``t_{k+1}``.
+  passed to ``GantryModel.step`` at time ``t_k`` starts acting at ``t_{k+1}``.
 * **Flexible mode.** The end effector is a mass on a spring-damper carried by the
   axis. Its deflection relative to the axis obeys
   ``q'' + 2 zm wm q' + wm^2 q = -x''`` (``wm = 2 pi mode_frequency``,
@@ -19,7 +19,7 @@ ROS-free and numpy-only at run time. Per axis ``j`` (SI units: m, s, kg):
 Exact discretization: with state ``s = [x, x', q, q']`` (stacked over axes) and
 input ``u``, ``expm([[A, B], [0, 0]] h)`` gives ``s_{k+1} = Ad s_k + Bd u``, exact at
 the sample instants for any step and unconditionally stable (the continuous
-system is). The matrices are built once; :meth:`GantryModel.step` is two small
+system is). The matrices are built once; ``GantryModel.step`` is two small
 matrix-vector products plus the outputs, with no per-axis Python loop.
 
 The acceleration reported at a sample instant is the one *after* the instant
@@ -118,35 +118,34 @@ def _check_ordered(low: NDArray[np.float64], high: NDArray[np.float64]) -> None:
 class GantryParameters:
     """Physical parameters of the simulated gantry (SI units).
 
-    Fields typed ``PerAxis`` take a scalar (same for every axis) or one value per
-    axis; sequences are stored as tuples. Values are checked here; lengths and
-    axis indices are checked by :class:`GantryModel`, which knows the axis count.
+    ``PerAxis`` fields take a scalar (the same for every axis) or one value per axis;
+    sequences are stored as tuples. Values are checked here; lengths and axis indices by
+    ``GantryModel``, which knows the axis count.
+
+    ``servo_bandwidth`` natural frequency ``wn`` of the closed servo loop [rad/s], > 0;
+    ``servo_damping`` its damping ratio, > 0; ``mode_frequency`` natural frequency of the
+    end effector's flexible mode [Hz, not rad/s], > 0; ``mode_damping`` its damping
+    ratio, >= 0 (0 is an undamped idealisation); ``mode_axes`` indices of the axes that
+    carry the mode (None: all, (): none, rigid); ``masses`` moving mass per axis [kg],
+    > 0 (effort = mass * acceleration); ``position_min``/``position_max`` command limits
+    per axis [m] (None: unlimited); ``noise_std``, ``velocity_noise_std``,
+    ``acceleration_noise_std`` standard deviations of white Gaussian noise on the measured
+    position [m], velocity [m/s] and axis and end-effector acceleration [m/s^2], >= 0;
+    ``seed`` of the noise generator, >= 0.
     """
 
     servo_bandwidth: PerAxis = 2.0 * math.pi * 8.0
-    """Natural frequency ``wn`` of the closed servo loop [rad/s], > 0."""
     servo_damping: PerAxis = 0.9
-    """Damping ratio of the servo loop, > 0."""
     mode_frequency: PerAxis = 6.0
-    """Natural frequency of the end-effector flexible mode [Hz] (note: Hz, not rad/s), > 0."""
     mode_damping: PerAxis = 0.02
-    """Damping ratio of the flexible mode, >= 0 (0 is an undamped idealisation)."""
     mode_axes: tuple[int, ...] | None = None
-    """Indices of the axes carrying the flexible mode; None = all, () = none (rigid)."""
     masses: PerAxis = 10.0
-    """Moving mass per axis [kg], > 0; effort = mass * acceleration."""
     position_min: PerAxis | None = None
-    """Lower command limit per axis [m]; None = unlimited."""
     position_max: PerAxis | None = None
-    """Upper command limit per axis [m]; None = unlimited."""
     noise_std: float = 0.0
-    """Standard deviation of white Gaussian noise on measured position [m], >= 0."""
     velocity_noise_std: float = 0.0
-    """Standard deviation of the noise on measured velocity [m/s], >= 0."""
     acceleration_noise_std: float = 0.0
-    """Standard deviation of the noise on measured axis and end-effector acceleration [m/s^2], >= 0."""
     seed: int = 0
-    """Seed of the measurement-noise generator, >= 0."""
 
     def __post_init__(self) -> None:
         def put(name: str, value: object) -> None:
@@ -205,29 +204,28 @@ class GantryParameters:
 
 @dataclass(frozen=True, eq=False)
 class GantryState:
-    """Measured state at one sample instant; ``J`` = number of axes.
+    """Measured state at one sample instant; J axes.
+
+    ``time`` since the model was constructed [s]; (J,) arrays: ``position`` [m],
+    ``velocity`` [m/s], ``acceleration`` of the axis just after the instant [m/s^2],
+    ``end_effector_acceleration`` (absolute, along each axis) [m/s^2], ``effort`` (drive
+    force, mass * ``acceleration``) [N], ``clamped`` (the command of the step that
+    produced this state was clamped on the axis), ``rejected`` (the command was
+    non-finite on the axis, so the whole command was ignored and the previous one held;
+    None on construction means all False).
 
     Arrays are read-only (the record is shared, not copied). ``eq=False`` because
     element-wise array comparison has no single truth value; compare fields with numpy.
     """
 
     time: float
-    """Time since the model was constructed [s]."""
     position: NDArray[np.float64]
-    """(J,) axis position [m]."""
     velocity: NDArray[np.float64]
-    """(J,) axis velocity [m/s]."""
     acceleration: NDArray[np.float64]
-    """(J,) axis acceleration just after the sample instant [m/s^2]."""
     end_effector_acceleration: NDArray[np.float64]
-    """(J,) absolute end-effector acceleration along each axis [m/s^2]."""
     effort: NDArray[np.float64]
-    """(J,) drive force, mass * ``acceleration`` of this record [N]."""
     clamped: NDArray[np.bool_]
-    """(J,) the command of the step that produced this state was clamped on this axis."""
     rejected: NDArray[np.bool_] | None = field(default=None)
-    """(J,) the command had a non-finite value on this axis, so the whole command was
-    ignored and the previous one held. None on construction means all False."""
 
     def __post_init__(self) -> None:
         if self.rejected is None:
@@ -240,32 +238,28 @@ class GantryModel:
     Commands are position set-points, shape ``(J,)`` [m]:
 
     * beyond ``position_min``/``position_max`` they are clamped, flagged in
-      :attr:`GantryState.clamped` and counted in :attr:`clamp_counts` (the true
+      ``GantryState.clamped`` and counted in ``clamp_counts`` (the true
       position may still overshoot a limit if the servo is underdamped — the limits
       act on the command, as in a drive's set-point limiter);
     * ``None`` holds the last accepted command;
     * with a non-finite entry (nan/inf) the **whole** command is ignored and the last
-      accepted one held, flagged in :attr:`GantryState.rejected` and counted in
-      :attr:`rejected_counts`. This is chosen over raising because the model stands
+      accepted one held, flagged in ``GantryState.rejected`` and counted in
+      ``rejected_counts``. This is chosen over raising because the model stands
       in for a drive, and a drive with a set-point watchdog holds rather than
       stopping; an exception would leave the plant un-advanced (a gap in simulated
       time) and force every 200 Hz caller to wrap ``step``. The whole vector is held,
       not only the bad axes, so coordinated axes never mix an old and a new set-point.
-      A command of the wrong shape is a caller bug and raises :class:`GantryCommandError`.
+      A command of the wrong shape is a caller bug and raises ``GantryCommandError``.
 
     Noise (if any) is added to the reported state only; the dynamics and
-    :attr:`true_state` never see it. Same parameters, seed and commands give
+    ``true_state`` never see it. Same parameters, seed and commands give
     bit-identical results.
     """
 
     def __init__(self, parameters: GantryParameters, initial_positions: ArrayLike, step: float) -> None:
-        """
-        Args:
-            parameters: physical parameters.
-            initial_positions: (J,) starting axis positions [m]; at rest, and the
-                initial held command. Defines the number of axes ``J``.
-            step: sample period ``h`` [s], > 0 (exact for any value; 1e-4..2e-2 typical).
-        """
+        """A plant at rest at ``initial_positions`` ((J,) [m], also the first held command;
+        it sets the number of axes J), stepping every ``step`` seconds (the sample period
+        ``h``, > 0; exact for any value, 1e-4 to 2e-2 typical)."""
         if not isinstance(parameters, GantryParameters):
             raise GantryParameterError(
                 f"parameters: must be a GantryParameters, got {type(parameters).__name__}"
@@ -438,7 +432,7 @@ class GantryModel:
     def step(self, command: ArrayLike | None = None) -> GantryState:
         """Accept ``command`` ((J,) positions [m], or None to hold) and advance one step.
 
-        Returns the measured state at the end of the step (also :attr:`state`). The
+        Returns the measured state at the end of the step (also ``state``). The
         command starts acting one step later (transport delay).
         """
         clamped = rejected = self._no_flags

@@ -25,7 +25,7 @@ class StepClock:
     A gap longer than ``max_catch_up`` steps (the process was suspended, or the clock
     jumped forward) and any backward jump (simulated time restarted) re-anchor the clock
     at the reading instead of replaying or freezing: the caller learns of it from
-    :attr:`resets` and the step it returns is counted from the new anchor.
+    ``resets`` and the step it returns is counted from the new anchor.
     """
 
     def __init__(self, step_ns: int, max_catch_up: int) -> None:
@@ -49,7 +49,7 @@ class StepClock:
         return self._resets
 
     def due(self, now_ns: int) -> int:
-        """Steps to run now; after running them, :meth:`time_ns` gives the newest step's time.
+        """Steps to run now; after running them, ``time_ns`` gives the newest step's time.
 
         The first reading anchors the clock and returns 0 (the state at the anchor is the
         initial one).
