@@ -123,7 +123,7 @@ def test_timeline_rests_between_and_after_segments_and_splices_cut(trajectory):
     cut = START + 0.7
     affected = timeline.splice(cut, [Segment(trajectory, cut, 2)])
     assert affected == {1}
-    assert timeline.segments[0].end_time == cut and timeline.segments[0].truncated
+    assert timeline.segments[0].end_time == cut < START + trajectory.duration
     assert np.allclose(timeline.state(cut)[0], trajectory.evaluate(0.0))
     assert timeline.end_time == pytest.approx(cut + trajectory.duration)
     ended = timeline.advance(cut + 0.1)

@@ -9,7 +9,7 @@ from .boundary import BoundaryState
 from .errors import PlanningError
 from .inputs import as_durations, as_positions
 from .limits import QUANTITIES
-from .methods import Method, get_method
+from .methods import JERK_AT_BOTH_ENDS, Method, get_method
 from .trajectory import Trajectory
 
 MIN_POINTS = 2
@@ -28,7 +28,7 @@ def boundary_derivatives(method: Method, num_joints: int, start: BoundaryState,
             if np.any(derivatives[order] != 0):
                 raise PlanningError(
                     f"{field}.{QUANTITIES[order]}: method {method.name!r} cannot impose it "
-                    f"(it must be 0); 5455, 5555 and bspl5j impose the jerk at both ends")
+                    f"(it must be 0); {', '.join(JERK_AT_BOTH_ENDS)} impose the jerk at both ends")
         states.append(derivatives)
     return states[0], states[1]
 

@@ -140,6 +140,11 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            _bspline_pieces(5, 4)),
 ]}
 
+# The methods that impose velocity, acceleration and jerk at both ends: they start and end
+# without a jerk step, and a cycle of them joins itself jerk-continuously.
+JERK_AT_BOTH_ENDS = tuple(name for name, method in METHODS.items()
+                          if method.start_orders == 3 and method.end_orders == 3)
+
 
 def get_method(name: str) -> Method:
     try:

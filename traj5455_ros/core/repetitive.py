@@ -23,7 +23,7 @@ from .costs import make_cost
 from .errors import InfeasibleError, PlanningError
 from .interpolation import check_points
 from .limits import Limits
-from .methods import get_method
+from .methods import JERK_AT_BOTH_ENDS, get_method
 from .optimization import (TRIVIAL_SEGMENT_DURATION, Plan, TimingPoint, TimingProblem,
                            optimize_timing, plan_min_time, single_blas_thread)
 from .trajectory import Trajectory
@@ -114,8 +114,8 @@ def plan_repetitive(speed_up, cycle, slow_down, repetitions: int, limits: Limits
     spec = get_method(method)
     if spec.start_orders < 3 or spec.end_orders < 3:
         raise PlanningError(f"method: {spec.name!r} cannot impose the jerk at both ends, so "
-                            "its cycles cannot join with continuous jerk; use 5455, 5555 or "
-                            "bspl5j")
+                            "its cycles cannot join with continuous jerk; use one of "
+                            f"{', '.join(JERK_AT_BOTH_ENDS)}")
     if isinstance(repetitions, bool) or not isinstance(repetitions, Integral) or repetitions < 1:
         raise PlanningError(f"repetitions: must be a whole number ≥ 1, got {repetitions!r}")
     if not isinstance(limits, Limits):

@@ -37,11 +37,6 @@ class Segment:
         natural = self.start_time + self.trajectory.duration
         return natural if self.cut_time is None else min(self.cut_time, natural)
 
-    @property
-    def truncated(self) -> bool:
-        return self.cut_time is not None and self.cut_time < self.start_time + \
-            self.trajectory.duration
-
     def state(self, t: float) -> np.ndarray:
         """(4, J) position, velocity, acceleration, jerk at clock time t in the segment."""
         return self.trajectory.state(min(max(t - self.start_time, 0.0),
