@@ -12,7 +12,8 @@ Layers, bottom up; each folder may import its own and the ones listed for it:
   import runtime and cases.
 * ``cli/`` and ``nodes/``: everything below; nothing imports them, nor they each other.
 
-Only ``nodes/`` imports rclpy or a ROS message, service or launch package.
+Only ``nodes/`` imports rclpy or a ROS message, service or launch package. Comments cite
+the project's own ``docs/``, and every file they cite exists.
 """
 
 from __future__ import annotations
@@ -23,6 +24,13 @@ from pathlib import Path
 
 PACKAGE = "traj5455_ros"
 ROOT = Path(__file__).resolve().parent.parent / PACKAGE
+REPOSITORY = ROOT.parent
+DOC_CITATION = re.compile(r"\bdocs/([\w.-]+\.md)\b")
+# files that are not ours to cite: reference notes a user of the package does not have
+FOREIGN_DOCS = re.compile(r"5455-method\.md|ros-notes\.md|shared/docs")
+# Being split into core/timing/ on another branch, whose content this one leaves alone:
+# its two citations of 5455-method.md become docs/method.md there. Remove after the merge.
+CITATIONS_PENDING = {"traj5455_ros/core/optimization.py"}
 
 BELOW_TOP = {"core", "common", "runtime", "cases", "simulation", "share"}
 ALLOWED = {
@@ -169,3 +177,25 @@ def test_the_rules_catch_each_kind_of_violation():
     for module, source in allowed:
         assert violations(module, module.count(".") == 1 or "timing" in module, source,
                           "x.py") == [], (module, source)
+
+
+def cited_sources() -> list[Path]:
+    return sorted([*ROOT.rglob("*.py"), *(REPOSITORY / "test").rglob("*.py"),
+                   *(REPOSITORY / "benchmarks").rglob("*.py"), REPOSITORY / "README.md",
+                   *(REPOSITORY / "docs").glob("*.md")])
+
+
+def test_comments_cite_only_docs_that_exist():
+    problems = []
+    for path in cited_sources():
+        if path == Path(__file__).resolve():
+            continue
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            where = f"{path.relative_to(REPOSITORY)}:{number}"
+            if FOREIGN_DOCS.search(line) and \
+                    str(path.relative_to(REPOSITORY)) not in CITATIONS_PENDING:
+                problems.append(f"{where}: cites a note outside the repository; cite docs/")
+            for name in DOC_CITATION.findall(line):
+                if not (REPOSITORY / "docs" / name).is_file():
+                    problems.append(f"{where}: cites docs/{name}, which does not exist")
+    assert not problems, "\n".join(problems)

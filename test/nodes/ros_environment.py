@@ -1,7 +1,7 @@
 """The ROS environment of the rclpy tests: DDS on loopback, in a domain of each module's own.
 
 Cyclone DDS on the loopback interface only (LOCALHOST discovery alone still advertises
-the machine's external address, see ros-notes.md), in a domain chosen from the process
+the machine's external address, see docs/node-design.md), in a domain chosen from the process
 id, so that concurrent runs on one machine, and the test modules of one run, do not
 see each other's nodes. The middleware reads RMW_IMPLEMENTATION and CYCLONEDDS_URI when
 a context initializes: ``Session`` sets them first, and ``environment`` passes them to

@@ -75,7 +75,7 @@ def test_markdown_table_renders_any_specs_in_their_order():
 
 
 def test_every_method_is_accepted_and_the_description_says_which_splice():
-    # the methods that impose v, a and j at the start (methods.py, 5455-method.md)
+    # the methods that impose v, a and j at the start (methods.py, docs/method.md)
     assert SPLICE_METHODS == ("5455", "545", "5555", "bspl5j")
     assert REST_ONLY_METHODS == ("434", "445", "spl3j")
     for method in METHODS:

@@ -2,7 +2,7 @@
 
 Every setpoint is computed from the timeline at the clock time it is for, never by
 adding periods to a previous one, so a late tick costs latency, not accuracy (a plain
-rclpy timer has a p99 period error of ~16 ms here; ros-notes.md).
+rclpy timer has a p99 period error of ~16 ms here; docs/node-design.md).
 
 A message stamped ``now`` carries ``window_size`` points; point k is the commanded
 state at ``now + (k+1)·dt`` with ``time_from_start = (k+1)·dt`` — the meaning a
