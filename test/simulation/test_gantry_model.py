@@ -53,7 +53,7 @@ def second_order_step(tau: np.ndarray, wn: float, zeta: float) -> tuple[np.ndarr
 
 def run(model: GantryModel, commands) -> list[GantryState]:
     """States at t_0 (before any step) and after each command."""
-    return [model.state] + [model.step(c) for c in commands]
+    return [model.measured_state] + [model.step(c) for c in commands]
 
 
 def stack(states: list[GantryState], name: str) -> np.ndarray:
@@ -298,7 +298,7 @@ def test_malformed_command_raises_without_advancing(command) -> None:
     with pytest.raises(GantryCommandError, match="command") as info:
         model.step(command)
     assert isinstance(info.value, ValueError)
-    assert model.state.time == 0.0
+    assert model.measured_state.time == 0.0
 
 
 # -- noise and determinism ---------------------------------------------------------------------
@@ -357,11 +357,11 @@ def test_reading_state_does_not_advance_time_or_noise() -> None:
     params = GantryParameters(noise_std=1e-3, seed=9)
     looked, plain = GantryModel(params, [0, 0, 0], 0.01), GantryModel(params, [0, 0, 0], 0.01)
     for _ in range(10):
-        a, b = looked.state, looked.state
+        a, b = looked.measured_state, looked.measured_state
         assert a is b
         _ = looked.true_state
         np.testing.assert_array_equal(looked.step([0.1, 0.1, 0.1]).position, plain.step([0.1, 0.1, 0.1]).position)
-    assert looked.state.time == pytest.approx(0.1)
+    assert looked.measured_state.time == pytest.approx(0.1)
 
 
 def test_state_arrays_are_read_only() -> None:
@@ -375,7 +375,7 @@ def test_state_arrays_are_read_only() -> None:
 def test_defaults_make_a_three_axis_gantry() -> None:
     model = GantryModel(GantryParameters(), initial_positions=[0, 0, 0], step=0.005)
     assert model.num_axes == 3 and model.step_size == 0.005
-    s = model.state
+    s = model.measured_state
     assert s.position.shape == s.effort.shape == s.clamped.shape == s.rejected.shape == (3,)
     assert s.clamped.dtype == bool and not s.rejected.any()
 

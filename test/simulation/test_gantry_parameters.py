@@ -48,7 +48,7 @@ def test_per_joint_values_and_rigid_joints_reach_the_model():
     assert physics.mode_axes == (1,)
     assert physics.position_min == (-1.0, -2.0) and physics.position_max == 1.0
     model = parameters.make_model()
-    np.testing.assert_array_equal(model.state.position, [0.1, -0.2])
+    np.testing.assert_array_equal(model.measured_state.position, [0.1, -0.2])
     state = model.step([5.0, 0.0])          # beyond position_max: clamped
     assert state.clamped.tolist() == [True, False]
     # the rigid axis: its end effector moves with it

@@ -97,7 +97,7 @@ class GantryNode(Node):
                     throttle_duration_sec=WARNING_PERIOD)
         stamp = Time(nanoseconds=self._step_clock.time_ns(),
                      clock_type=self.get_clock().clock_type).to_msg()
-        state = self.model.state
+        state = self.model.measured_state
         self._state_publisher.publish(joint_state_message(state, self.settings.joint_names, stamp))
         self._end_effector_publisher.publish(
             end_effector_message(state, self.settings.frame_id, stamp))

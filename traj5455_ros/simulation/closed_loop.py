@@ -137,7 +137,7 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
     events: list[OutcomeEvent] = []
     plans = []
 
-    planner.feedback(gantry_joints, gantry.state.position, 0.0)
+    planner.feedback(gantry_joints, gantry.measured_state.position, 0.0)
     planner.submit(request, 0.0)
     next_tick, next_step, done_at = 0, step_ns, None
     while True:
@@ -159,7 +159,7 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
             gantry.step(command)
             if command is not None:
                 held, command = command, None   # the model holds it from now on
-            planner.feedback(gantry_joints, gantry.state.position, now)
+            planner.feedback(gantry_joints, gantry.measured_state.position, now)
             state = gantry.true_state
             times.append(now)
             positions.append(state.position)

@@ -410,7 +410,7 @@ class GantryModel:
         return self._parameters
 
     @property
-    def state(self) -> GantryState:
+    def measured_state(self) -> GantryState:
         """Current measured (noisy, if configured) state, without advancing."""
         return self._state
 
@@ -432,7 +432,7 @@ class GantryModel:
     def step(self, command: ArrayLike | None = None) -> GantryState:
         """Accept ``command`` ((J,) positions [m], or None to hold) and advance one step.
 
-        Returns the measured state at the end of the step (also ``state``). The
+        Returns the measured state at the end of the step (also ``measured_state``). The
         command starts acting one step later (transport delay).
         """
         clamped = rejected = self._no_flags
