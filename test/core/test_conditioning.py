@@ -20,7 +20,8 @@ TOLERANCE = 1e-9
 
 def exact_jumps(trajectory, order):
     """(P-1, J) |left end - right start| of the order-th derivative, exactly, and the
-    largest |value| seen on 33 samples of the two pieces beside each knot."""
+    largest |value| seen on 33 samples of the two pieces beside each knot (at least 1e-15
+    of the joint's largest)."""
     ppoly = trajectory.as_ppoly()
     c, x = ppoly.c, ppoly.x
     degree = c.shape[0] - 1
@@ -36,7 +37,9 @@ def exact_jumps(trajectory, order):
             jumps[p, j] = float(abs(end - start))
     samples = np.abs(np.stack([ppoly(np.linspace(a, b, 33), nu=order)
                                for a, b in zip(x[:-1], x[1:])])).max(axis=1)   # (P, J)
-    return jumps, np.maximum(samples[:-1], samples[1:])
+    # the solve's rounding is relative to the joint's whole motion: next to it, a knot
+    # where the joint moves 1e-15 of that is not a scale of its own
+    return jumps, np.maximum(np.maximum(samples[:-1], samples[1:]), 1e-15 * samples.max(axis=0))
 
 
 def assert_continuous(trajectory):

@@ -26,6 +26,9 @@ _AT_THE_MIDDLE = 0.5 ** np.arange(COEFFICIENTS_PER_PIECE)     # s^i at s = 1/2
 # Evaluation error per unit of the magnitude of the terms summed: measured up to 0.3 ulp
 # on the worst accepted and refused timings, with margin.
 _EVALUATION_ROUNDING = 8 * np.finfo(float).eps
+# Motion this small next to the joint's largest (1e-26 m in a 5e-8 s piece of a 0.05 m
+# move) is rounding noise of the solve, not a place where continuity can be relative.
+_NEGLIGIBLE = 1e-15
 # Normalized values this small have no relative precision left (subnormal products):
 # motion of 1e-300 m is no motion, and its rounding breaks nothing.
 _SUBNORMAL = np.finfo(float).tiny / np.finfo(float).eps
@@ -82,7 +85,8 @@ class Trajectory:
         (here, in evaluate, in the PPoly) errs by a few ulps of the terms' magnitudes.
         Where durations side by side differ by 1e5 or more, or 5455's undamped mode grows
         along an uneven timing, terms of 1e12 sum to 1: the pieces then no longer meet
-        to CONTINUITY_TOLERANCE of the values beside each knot.
+        to CONTINUITY_TOLERANCE of the values beside each knot (or to _NEGLIGIBLE of the
+        joint's largest value, where the values beside a knot are smaller still).
         """
         h = self.piece_durations
         pieces, _, joints = self.normalized.shape
@@ -109,6 +113,7 @@ class Trajectory:
                                             np.abs(middle))[None], self.piece_peaks[0]])
         beside = values.copy()
         np.maximum(values[:, :-1], values[:, 1:], out=beside[:, :-1])
+        np.maximum(beside, _NEGLIGIBLE * values.max(axis=1, keepdims=True), out=beside)
         # a piece's end joins the next piece up to the knot's continuity; the last one
         # meets the imposed end state
         joined = np.append(self.layout.continuity, self.layout.end_orders)
