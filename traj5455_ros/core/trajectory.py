@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy.interpolate import PPoly
@@ -22,7 +22,6 @@ _JUNCTION_TOLERANCE = 1e-9
 # knot (to the joint's largest position for positions), as evaluate and the PPoly give them.
 CONTINUITY_TOLERANCE = 1e-9
 _CHECKED_ORDERS = 4     # position, velocity, acceleration, jerk
-_AT_THE_MIDDLE = 0.5 ** np.arange(COEFFICIENTS_PER_PIECE)     # s^i at s = 1/2
 # Evaluation error per unit of the magnitude of the terms summed: measured up to 0.3 ulp
 # on the worst accepted and refused timings, with margin.
 _EVALUATION_ROUNDING = 8 * np.finfo(float).eps
@@ -32,6 +31,29 @@ _NEGLIGIBLE = 1e-15
 # Normalized values this small have no relative precision left (subnormal products):
 # motion of 1e-300 m is no motion, and its rounding breaks nothing.
 _SUBNORMAL = np.finfo(float).tiny / np.finfo(float).eps
+
+
+def _end_sums() -> np.ndarray:
+    """(13, 12) on [ĉ; |ĉ|]: derivatives 0-3 at s = 1, the magnitudes of their terms,
+    derivatives 0-3 at s = 0, and the position at s = 1/2."""
+    falling = FALLING[:_CHECKED_ORDERS]
+    none = np.zeros_like(falling)
+    starts = np.zeros_like(falling)
+    np.fill_diagonal(starts, np.diagonal(falling))
+    middle = 0.5 ** np.arange(COEFFICIENTS_PER_PIECE)
+    return np.block([[falling, none], [none, falling], [starts, none],
+                     [middle, np.zeros(COEFFICIENTS_PER_PIECE)]])
+
+
+_END_SUMS = _end_sums()
+
+
+@lru_cache(maxsize=256)
+def _joined_orders(layout: Layout) -> np.ndarray:
+    """(orders, P, 1): where a piece's end must meet the next piece (up to the knot's
+    continuity) or the imposed end state (the last piece)."""
+    joined = np.append(layout.continuity, layout.end_orders)
+    return (np.arange(_CHECKED_ORDERS)[:, None] <= joined[None, :])[:, :, None]
 
 
 @dataclass(frozen=True)
@@ -68,9 +90,8 @@ class Trajectory:
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             local = (normalized / self.piece_durations[:, None, None]
                      ** np.arange(COEFFICIENTS_PER_PIECE)[:, None])
-        unrepresentable = ~np.isfinite(local).all(axis=(1, 2))
-        if unrepresentable.any():
-            piece = int(np.argmax(unrepresentable))
+        if not np.isfinite(local).all():
+            piece = int(np.argmax(~np.isfinite(local).all(axis=(1, 2))))
             raise PlanningError(
                 f"durations: segment {int(layout.segment[piece])} lasts "
                 f"{self.piece_durations[piece]:.3g} s, too short for its polynomial in "
@@ -90,34 +111,27 @@ class Trajectory:
         """
         h = self.piece_durations
         pieces, _, joints = self.normalized.shape
-        # coefficient-major (6, P·J), so that each sum below is one matrix product
+        orders = _CHECKED_ORDERS
+        # coefficient-major (6, P·J) and its magnitudes: every sum below in one product
         rows = np.moveaxis(self.normalized, 1, 0).reshape(COEFFICIENTS_PER_PIECE, -1)
-        falling = FALLING[:_CHECKED_ORDERS]
-        shape = (_CHECKED_ORDERS, pieces, joints)
+        sums = (_END_SUMS @ np.concatenate([rows, np.abs(rows)])).reshape(-1, pieces, joints)
         # (orders, P, J) in seconds: each derivative at the piece's end, the magnitude of
         # the terms summed for it, and what the piece starts with
-        per_second = h[None, :, None] ** -np.arange(_CHECKED_ORDERS)[:, None, None]
-        ends = (falling @ rows).reshape(shape) * per_second
-        magnitude = (falling @ np.abs(rows)).reshape(shape) * per_second
-        starts = (rows[:_CHECKED_ORDERS] * np.diagonal(falling)[:, None]).reshape(shape) \
-            * per_second
-        # the solve's own error shows in what the pieces' ends miss
-        miss = np.zeros(shape)
-        miss[:, :-1] = np.abs(ends[:, :-1] - starts[:, 1:])
+        per_second = h[None, :, None] ** -np.arange(orders)[:, None, None]
+        ends = sums[:orders] * per_second
+        starts = sums[2 * orders:3 * orders] * per_second
+        # rounding, and what the solve misses at each knot and at the imposed end state
+        error = _EVALUATION_ROUNDING * sums[orders:2 * orders] * per_second
+        error[:, :-1] += np.abs(ends[:, :-1] - starts[:, 1:])
         if end_state is not None:
-            miss[:len(end_state), -1] = np.abs(ends[:len(end_state), -1] - end_state)
-        error = miss + _EVALUATION_ROUNDING * magnitude
+            error[:len(end_state), -1] += np.abs(ends[:len(end_state), -1] - end_state)
         # |q| at both ends and the middle (at most its largest over the piece), the peaks
-        middle = (_AT_THE_MIDDLE @ rows).reshape(pieces, joints)
-        values = np.concatenate([np.maximum(np.maximum(np.abs(starts[0]), np.abs(ends[0])),
-                                            np.abs(middle))[None], self.piece_peaks[0]])
+        position = np.abs(sums[[0, 2 * orders, 3 * orders]]).max(axis=0)
+        values = np.concatenate([position[None], self.piece_peaks[0]])
         beside = values.copy()
         np.maximum(values[:, :-1], values[:, 1:], out=beside[:, :-1])
         np.maximum(beside, _NEGLIGIBLE * values.max(axis=1, keepdims=True), out=beside)
-        # a piece's end joins the next piece up to the knot's continuity; the last one
-        # meets the imposed end state
-        joined = np.append(self.layout.continuity, self.layout.end_orders)
-        broken = ((np.arange(_CHECKED_ORDERS)[:, None, None] <= joined[None, :, None])
+        broken = (_joined_orders(self.layout)
                   & (error > CONTINUITY_TOLERANCE * beside + _SUBNORMAL * per_second))
         if broken.any():
             order, piece, joint = np.unravel_index(np.argmax(broken), broken.shape)
