@@ -1,7 +1,11 @@
 """Bad input to interpolate(): one PlanningError naming the field and the problem."""
 
+import warnings
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from traj5455_ros.core import BoundaryState, PlanningError, interpolate
 
@@ -42,3 +46,101 @@ def test_evaluate_refuses_out_of_range(derivative, t):
     trajectory = interpolate(**GOOD)
     with pytest.raises(PlanningError):
         trajectory.evaluate(t, derivative)
+
+
+# --- every numeric field of the public API, and the property suite of hostile requests
+
+from hostile_inputs import call_api, hostile_request, names_a_field  # noqa: E402
+
+from traj5455_ros.core import Limits, plan_min_time, plan_repetitive  # noqa: E402
+from traj5455_ros.core.inputs import MAX_MAGNITUDE, MIN_LIMIT  # noqa: E402
+
+HUGE = 10**309      # a Python int beyond the largest float: float(HUGE) is OverflowError
+POINTS = [[0.0, 0.0], [0.1, 0.2], [0.3, 0.1]]
+LIMITS = Limits(0.5, 2.0, 4.0)
+
+HUGE_INT_CALLS = {
+    "positions": lambda: plan_min_time([[0.0, 0.0], [HUGE, 0.0]], LIMITS),
+    "limits.velocity": lambda: plan_min_time(POINTS, Limits(HUGE, 2.0, 4.0)),
+    "limits.jerk": lambda: plan_min_time(POINTS, Limits(0.5, 2.0, [1.0, HUGE])),
+    "start.velocity": lambda: plan_min_time(POINTS, LIMITS, start=BoundaryState(HUGE)),
+    "end.jerk": lambda: plan_min_time(POINTS, LIMITS, "5555", end=BoundaryState(jerk=HUGE)),
+    "initial_durations": lambda: plan_min_time(POINTS, LIMITS, initial_durations=[1, HUGE]),
+    "cost_options.time_weight": lambda: plan_min_time(POINTS, LIMITS, cost="time_jerk",
+                                                      time_weight=HUGE),
+    "durations": lambda: interpolate(POINTS, [1.0, HUGE]),
+    "repetitions": lambda: plan_repetitive([[0], [1]], [[1], [2], [1]], [[1], [0]], HUGE,
+                                           LIMITS, "5555"),
+    "speed_up": lambda: plan_repetitive([[0], [HUGE]], [[1], [2], [1]], [[1], [0]], 2,
+                                        LIMITS, "5555"),
+    "t": lambda: interpolate(POINTS, [1.0, 1.0]).evaluate([0.5, HUGE]),
+}
+
+
+@pytest.mark.parametrize("field", HUGE_INT_CALLS)
+def test_an_int_beyond_every_float_is_a_planning_error_naming_the_field(field):
+    with pytest.raises(PlanningError) as error:
+        HUGE_INT_CALLS[field]()
+    assert str(error.value).startswith(f"{field}: ")
+    assert "\n" not in str(error.value)
+
+
+OUT_OF_RANGE = [
+    # (positions, limits, initial durations, words): each refused before planning
+    ([[0.0], [1e300]], Limits(1.0, 1.0, 1.0), None, ["positions: at most 1e+100", "1e+300"]),
+    ([[0.0], [1.0]], Limits(1.0, 1e-300, 1.0), None, ["limits: at least 1e-100"]),
+    ([[0.0], [1.0]], Limits(1e300, 1.0, 1.0), None, ["limits: at most 1e+100"]),
+    ([[0.0], [1e90]], Limits(1e-90, 1.0, 1.0), None,
+     ["limits.velocity: joint 0 needs at least 1e+180 s", "at most 1e+40 s"]),
+    ([[0.0, 0.0], [1.0, 1e60]], Limits(1e30, 1.0, [1.0, 1e-90]), None,
+     ["limits.jerk: joint 1 needs at least 1e+50 s"]),
+    ([[0.0], [1.0]], Limits(1.0, 1.0, 1.0), [1e50], ["initial_durations: at most 1e+40 s"]),
+]
+
+
+@pytest.mark.parametrize("positions, limits, initial, words", OUT_OF_RANGE)
+def test_numbers_beyond_floating_point_planning_are_refused_without_warnings(
+        positions, limits, initial, words):
+    # positions of 1e300 once printed overflow warnings, then "infeasible: velocity"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(PlanningError) as error:
+            plan_min_time(positions, limits, initial_durations=initial)
+    for word in words:
+        assert word in str(error.value)
+
+
+@settings(max_examples=60, deadline=None)
+@given(position_exponent=st.floats(-300, np.log10(MAX_MAGNITUDE)),
+       limit_exponents=st.lists(st.floats(np.log10(MIN_LIMIT), np.log10(MAX_MAGNITUDE)),
+                                min_size=3, max_size=3),
+       method=st.sampled_from(["5455", "5555", "545", "434", "spl3j"]),
+       seed=st.integers(0, 2**32 - 1))
+def test_any_scale_plans_or_is_refused_without_floating_point_warnings(
+        position_exponent, limit_exponents, method, seed):
+    """Inside the planning range a plan within the limits or a named refusal; never a
+    floating-point warning (the long run: benchmarks/fuzz_requests.py --scales)."""
+    points = np.random.default_rng(seed).uniform(-1, 1, (3, 2)) * 10.0**position_exponent
+    limits = Limits(*(10.0**e for e in limit_exponents))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            plan = plan_min_time(points, limits, method)
+        except PlanningError as error:
+            # only the time scale can be out of range here, and the limit is named
+            assert str(error).startswith("limits.") and "needs at least" in str(error), error
+            return
+    assert np.isfinite(plan.total_time)
+
+
+def test_hostile_requests_plan_or_raise_one_planning_error_naming_the_field():
+    """A few hundred draws of hostile_inputs (the long run: benchmarks/fuzz_requests.py)."""
+    rng = np.random.default_rng(20261216)
+    for _ in range(150):
+        description, function, kwargs = hostile_request(rng)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            try:
+                call_api(function, kwargs)
+            except PlanningError as error:
+                assert names_a_field(str(error)), f"{description}: {error}"

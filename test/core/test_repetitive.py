@@ -118,7 +118,8 @@ def test_a_cycle_without_motion_is_trivial():
     (dict(slow_down=[A[:2], [0.0, 0.0]]), "speed_up, cycle, slow_down: must have the same "
                                           "number of joints"),
     (dict(speed_up=[A]), "speed_up: positions: need at least 2 via points"),
-    (dict(repetitions=0), "repetitions: must be a whole number ≥ 1, got 0"),
+    (dict(repetitions=0), "repetitions: must be a whole number from 1 to 10000, got 0"),
+    (dict(repetitions=10**20), "repetitions: must be a whole number from 1 to 10000, got 1000"),
     (dict(repetitions=2.5), "repetitions: must be a whole number"),
     (dict(repetitions=True), "repetitions: must be a whole number"),
     (dict(method="434"), "method: '434' cannot impose the jerk at both ends"),

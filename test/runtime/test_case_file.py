@@ -196,6 +196,8 @@ BAD_DOCUMENTS = {
     "missing repetitions": (changed(REPETITIVE, repetitions=DELETE), "repetitions",
                             "missing"),
     "zero repetitions": (changed(REPETITIVE, repetitions=0), "repetitions", "integer ≥ 1"),
+    "too many repetitions": (changed(REPETITIVE, repetitions=10**20), "repetitions",
+                             "≤ 10000, got the number 100000000000000000000"),
     "fractional repetitions": (changed(REPETITIVE, repetitions=2.5), "repetitions",
                                "integer ≥ 1"),
     "boolean repetitions": (changed(REPETITIVE, repetitions=True), "repetitions",

@@ -14,7 +14,7 @@ from traj5455_ros.runtime.case_file import Case
 from .arguments import add_case_argument, add_method_arguments, via_point_case
 from .errors import EXIT_INFEASIBLE, EXIT_USAGE, CliError
 from .output import format_table, quantity_unit, write_json
-from .plotting import plot_comparison, require_matplotlib
+from .plotting import plot_comparison, require_figure_file
 
 # the paper's column order, then the two variants this package adds
 
@@ -158,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
     if args.axis is not None and not args.plot:
         raise CliError("--axis: chooses the joint drawn by --plot; give --plot FILE too")
     if args.plot:
-        require_matplotlib()
+        require_figure_file(args.plot)
         joint = plotted_joint(case, args.axis)
     results = compare_case(case, args.methods)
     error = failure(results)

@@ -14,7 +14,7 @@ from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
 from .arguments import add_case_argument, positive_number
 from .errors import CliError
 from .output import QUANTITY_NAMES, format_table, quantity_unit, write_json, write_samples_csv
-from .plotting import plot_trajectory, require_matplotlib
+from .plotting import plot_trajectory, require_figure_file
 
 DEFAULT_METHOD = "5455"
 DEFAULT_RATE = 1000.0
@@ -150,7 +150,7 @@ def document(case: Case | RepetitiveCase, planned: PlannedCase) -> dict:
 def run(args: argparse.Namespace) -> int:
     case = load_case_file(args.case)
     if args.plot:
-        require_matplotlib()        # before planning: a missing extra fails at once
+        require_figure_file(args.plot)      # before planning: a missing extra fails at once
     planned = plan_case(case, args.method or case.method or DEFAULT_METHOD, args.cost)
     notes = []
     if args.csv:

@@ -40,11 +40,24 @@ def require_matplotlib(option: str = "--plot"):
     return new_figure
 
 
+def require_figure_file(path: str, option: str = "--plot") -> None:
+    """Check, before any planning, that matplotlib is there and writes ``path``'s format."""
+    require_matplotlib(option)
+    from matplotlib.backend_bases import FigureCanvasBase
+    formats = FigureCanvasBase.get_supported_filetypes()
+    suffix = Path(path).suffix[1:].lower()
+    if suffix and suffix not in formats:
+        raise CliError(f"{option}: cannot write {path}: .{suffix} is not an image format "
+                       f"matplotlib writes; use one of {', '.join(sorted(formats))}")
+
+
 def save_figure(figure, path: str, option: str) -> None:
     try:
         figure.savefig(Path(path), dpi=110)
     except OSError as error:
         raise CliError(f"{option}: cannot write {path}: {error.strerror or error}") from None
+    except (RuntimeError, ValueError) as error:     # e.g. .pgf without a LaTeX installed
+        raise CliError(f"{option}: cannot write {path}: {error}") from None
 
 
 def _times(trajectory: Trajectory) -> np.ndarray:

@@ -23,7 +23,7 @@ from .arguments import add_case_argument, add_method_arguments, via_point_case
 from .compare import plotted_joint
 from .errors import EXIT_INFEASIBLE, CliError
 from .output import format_table, quantity_unit, write_json
-from .plotting import require_matplotlib, save_figure
+from .plotting import require_figure_file, require_matplotlib, save_figure
 
 PLANNER_NODE, GANTRY_NODE = "traj5455_planner", "traj5455_gantry"
 PLANNER_CONFIG, GANTRY_CONFIG = "planner.yaml", "gantry.yaml"
@@ -207,7 +207,7 @@ def run(args: argparse.Namespace) -> int:
     if args.axis is not None and not args.plot:
         raise CliError("--axis: chooses the joint drawn by --plot; give --plot FILE too")
     if args.plot:
-        require_matplotlib()
+        require_figure_file(args.plot)
         joint = plotted_joint(case, args.axis)
     setup = node_file_setup(case, args.planner_config, args.gantry_config)
     results = simulate_methods(case, args.methods, setup)

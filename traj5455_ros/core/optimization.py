@@ -38,7 +38,7 @@ from .assembly import FALLING, W, System
 from .boundary import BoundaryState
 from .costs import Cost, make_cost
 from .errors import InfeasibleError, PlanningError
-from .inputs import as_durations
+from .inputs import as_durations, check_planning_range
 from .interpolation import boundary_derivatives, check_points
 from .limits import QUANTITIES, Limits
 from .methods import Method, get_method
@@ -799,6 +799,7 @@ def plan_min_time(positions, limits: Limits, method: str = "5455",
     initial = None if initial_durations is None else \
         as_durations(initial_durations, len(points) - 1, "initial_durations")
     check_boundary_feasible(start_state, end_state, table)
+    check_planning_range(points, table, initial)
     problem = TimingProblem(spec, points, table, start_state, end_state, objective)
     with single_blas_thread():
         if problem.at_rest and not displacements(points, table).any():

@@ -21,6 +21,7 @@ import numpy as np
 from .boundary import BoundaryState
 from .costs import make_cost
 from .errors import InfeasibleError, PlanningError
+from .inputs import brief
 from .interpolation import check_points
 from .limits import Limits
 from .methods import get_method
@@ -34,6 +35,10 @@ _JUNCTION_TOLERANCE = 1e-9
 # a state the short speed-up or slow-down cannot reach or leave within the limits; the
 # cycle is then re-planned with a tighter state, down to rest, which is always reachable.
 _STATE_BOUNDS = (1.0, 0.5, 0.25, 0.125, 0.0625, 0.0)
+# The task is returned as one trajectory holding every cycle: joining 10 000 cycles of
+# config/repetitive.yaml takes about 8 s and 30 MB, 100 000 take 53 s. A larger M is a
+# typo, not a shift's work between two stops.
+MAX_REPETITIONS = 10_000
 
 
 @dataclass(frozen=True)
@@ -116,8 +121,10 @@ def plan_repetitive(speed_up, cycle, slow_down, repetitions: int, limits: Limits
         raise PlanningError(f"method: {spec.name!r} cannot impose the jerk at both ends, so "
                             "its cycles cannot join with continuous jerk; use 5455, 5555 or "
                             "bspl5j")
-    if isinstance(repetitions, bool) or not isinstance(repetitions, Integral) or repetitions < 1:
-        raise PlanningError(f"repetitions: must be a whole number ≥ 1, got {repetitions!r}")
+    if isinstance(repetitions, bool) or not isinstance(repetitions, Integral) \
+            or not 1 <= repetitions <= MAX_REPETITIONS:
+        raise PlanningError(f"repetitions: must be a whole number from 1 to "
+                            f"{MAX_REPETITIONS}, got {brief(repetitions)}")
     if not isinstance(limits, Limits):
         raise PlanningError(f"limits: must be a Limits, got {type(limits).__name__}")
     phases = {name: _phase_points(value, name) for name, value in

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from numbers import Integral
 
 import numpy as np
 from scipy.interpolate import PPoly
 
 from .assembly import W
 from .errors import PlanningError
+from .inputs import as_float_array
 from .methods import Layout
 from .peaks import piece_peaks
 
@@ -62,9 +64,10 @@ class Trajectory:
 
     def evaluate(self, t, derivative: int = 0) -> np.ndarray:
         """The derivative-th time derivative at times t: (len(t), J), or (J,) for scalar t."""
-        if derivative not in range(W):
-            raise PlanningError(f"derivative: must be 0 to {W - 1}, got {derivative!r}")
-        times = np.asarray(t, dtype=float)
+        if not (isinstance(derivative, Integral) and 0 <= derivative < W):
+            raise PlanningError(f"derivative: must be an integer 0 to {W - 1}, "
+                                f"got {derivative!r}")
+        times = as_float_array(t, "t")
         slack = _TIME_SLACK * max(1.0, self.duration)
         if not np.all((times >= -slack) & (times <= self.duration + slack)):
             raise PlanningError(

@@ -21,12 +21,13 @@ a trap: only true/false are booleans, so joint names such as y, n, on or no stay
 strings, and 2.4e3 is a number (YAML 1.1 reads it as a string). Names are still best
 quoted, since other YAML readers (ROS parameter files among them) read y as a boolean;
 a name that does arrive as a boolean or a number is refused with that advice.
-Duplicate keys are an error rather than the last one silently winning.
+Duplicate keys are an error rather than the last one silently winning, and so are keys
+that are not names. A \\u escape pair (JSON's way to write a character beyond U+FFFF) is
+read as that character. The file is at most 16 MiB and 100 levels deep.
 """
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,12 +36,19 @@ import numpy as np
 import yaml
 
 from traj5455_ros.core import METHODS, BoundaryState, Limits
+from traj5455_ros.core.inputs import brief
+from traj5455_ros.core.repetitive import MAX_REPETITIONS
 
 CASE_KEYS = ("name", "units", "method", "joint_names", "positions", "limits", "start", "end")
 REPETITIVE_KEYS = ("name", "units", "method", "joint_names", "speed_up", "cycle", "slow_down",
                    "repetitions", "limits")
 QUANTITIES = ("velocity", "acceleration", "jerk")
 MIN_POINTS = {"positions": 2, "speed_up": 2, "cycle": 3, "slow_down": 2}
+# A case of 100 000 via points of 6 joints is about 8 MiB of YAML; anything larger is
+# not a case file (reading /dev/zero must end).
+MAX_FILE_BYTES = 16 * 2**20
+# A case is four levels deep; the YAML reader recurses once per level.
+MAX_DEPTH = 100
 
 
 class CaseFileError(ValueError):
@@ -81,7 +89,20 @@ class RepetitiveCase:
 
 
 class _CaseLoader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 booleans and exponent floats, refusing duplicate keys."""
+    """SafeLoader with YAML 1.2 booleans and exponent floats, refusing duplicate keys,
+    keys that are not scalars and nesting deeper than MAX_DEPTH."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        if self._depth >= MAX_DEPTH:
+            raise yaml.composer.ComposerError(None, None, f"nested deeper than {MAX_DEPTH} "
+                                              "levels", self.peek_event().start_mark)
+        self._depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 _CaseLoader.yaml_implicit_resolvers = {
@@ -100,6 +121,10 @@ _CaseLoader.add_implicit_resolver(
 def _construct_mapping(loader: _CaseLoader, node: yaml.MappingNode) -> dict:
     mapping = {}
     for key_node, value_node in node.value:
+        if not isinstance(key_node, yaml.ScalarNode):
+            raise yaml.constructor.ConstructorError(
+                None, None, "a key must be a name, not a list or a mapping",
+                key_node.start_mark)
         key = loader.construct_object(key_node, deep=True)
         if key in mapping:
             raise yaml.constructor.ConstructorError(
@@ -108,22 +133,55 @@ def _construct_mapping(loader: _CaseLoader, node: yaml.MappingNode) -> dict:
     return mapping
 
 
+def _construct_text(loader: _CaseLoader, node: yaml.ScalarNode) -> str:
+    text = loader.construct_scalar(node)
+    if text.isascii():
+        return text
+    # "\ud83d\ude00" escapes the two UTF-16 halves of one character, as JSON writes it;
+    # a lone half stays, for the field's check to refuse by name
+    try:
+        return text.encode("utf-16", "surrogatepass").decode("utf-16")
+    except UnicodeDecodeError:
+        return text
+
+
+def _construct_integer(loader: _CaseLoader, node: yaml.ScalarNode) -> int:
+    try:
+        return yaml.SafeLoader.construct_yaml_int(loader, node)
+    except ValueError:      # Python reads at most 4300 digits
+        raise yaml.constructor.ConstructorError(
+            None, None, f"an integer of {len(node.value)} digits is too long to read",
+            node.start_mark) from None
+
+
 _CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+_CaseLoader.add_constructor("tag:yaml.org,2002:str", _construct_text)
+_CaseLoader.add_constructor("tag:yaml.org,2002:int", _construct_integer)
 
 
 def load_case_file(path) -> Case | RepetitiveCase:
     """Read and validate a case file; every problem is a CaseFileError naming the field."""
     source = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        with open(path, "rb") as stream:
+            data = stream.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
         raise CaseFileError(source, "", "no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise CaseFileError(source, "", f"cannot read it: {error}") from None
+    except OSError as error:
+        raise CaseFileError(source, "", f"cannot read it: {error.strerror or error}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise CaseFileError(source, "", f"larger than {MAX_FILE_BYTES // 2**20} MiB; a case "
+                            "file is text of a few kB")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise CaseFileError(source, "", f"cannot read it: not UTF-8 text (byte "
+                            f"{error.start}: {error.reason})") from None
     try:
         document = yaml.load(text, Loader=_CaseLoader)
     except yaml.YAMLError as error:
-        raise CaseFileError(source, "", f"not valid YAML: {_yaml_problem(error)}") from None
+        raise CaseFileError(source, "", f"not valid YAML: {_yaml_problem(error, text)}") \
+            from None
     return parse_case(document, source)
 
 
@@ -152,7 +210,12 @@ def parse_case(document, source: str = "<case>") -> Case | RepetitiveCase:
     return RepetitiveCase(repetitions=checker.repetitions(document), **phases, **common)
 
 
-def _yaml_problem(error: yaml.YAMLError) -> str:
+def _yaml_problem(error: yaml.YAMLError, text: str) -> str:
+    if isinstance(error, yaml.reader.ReaderError):      # a control character: no mark
+        line = text.count("\n", 0, error.position)
+        column = error.position - (text.rfind("\n", 0, error.position) + 1)
+        return (f"line {line + 1}, column {column + 1}: character U+{error.character:04X} "
+                "is not allowed in YAML")
     mark = getattr(error, "problem_mark", None)
     problem = getattr(error, "problem", None) or str(error)
     where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
@@ -165,14 +228,17 @@ def _describe(value) -> str:
     if isinstance(value, bool):
         return f"the boolean {str(value).lower()}"
     if isinstance(value, str):
-        return f"the string {value!r}"
+        return f"the string {brief(value)}"
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
         return f"a list of {len(value)}"
     if isinstance(value, (int, float)):
-        return f"the number {value!r}"
+        return f"the number {brief(value)}"
     return f"a {type(value).__name__}"
+
+
+_LARGEST_FLOAT = float(np.finfo(float).max)
 
 
 class _Checker:
@@ -198,26 +264,35 @@ class _Checker:
     def number(self, value, field: str) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(field, f"must be a number, got {_describe(value)}")
-        if not math.isfinite(value):
-            self.fail(field, f"must be finite, got {value}")
+        if not (abs(value) <= _LARGEST_FLOAT):     # NaN, inf, or an int beyond every float
+            self.fail(field, f"must be finite, got {_describe(value)}")
         return float(value)
+
+    def text(self, value, field: str) -> str:
+        if not isinstance(value, str):
+            self.fail(field, f"must be a string, got {_describe(value)}")
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError as error:
+            self.fail(field, f"holds U+{ord(value[error.start]):04X}, half of a UTF-16 "
+                      "surrogate pair without its other half: not a character")
+        return value
 
     def optional_string(self, document: dict, field: str, default):
         value = document.get(field, default)
-        if value is not None and not isinstance(value, str):
-            self.fail(field, f"must be a string, got {_describe(value)}")
-        return value
+        return None if value is None else self.text(value, field)
 
     def method(self, document: dict):
         value = document.get("method")
         if value is None:
             return None
         # an unquoted 5455 or 434 arrives as an integer: the method's name all the same
-        name = str(value) if isinstance(value, int) and not isinstance(value, bool) else value
-        if name not in METHODS:
-            self.fail("method", f"unknown method {value!r}; choose one of "
-                      f"{', '.join(METHODS)}")
-        return name
+        if isinstance(value, int) and not isinstance(value, bool):
+            value = str(value)
+        if not isinstance(value, str) or value not in METHODS:
+            self.fail("method", f"choose one of {', '.join(METHODS)}; got "
+                      f"{_describe(value)}")
+        return value
 
     def joint_names(self, document: dict) -> tuple[str, ...]:
         names = self.required(document, "joint_names")
@@ -229,6 +304,7 @@ class _Checker:
                           f"must be a string, got {_describe(name)}: quote the name "
                           "(e.g. 'y'), since YAML reads some unquoted words and numbers "
                           "as booleans or numbers")
+            self.text(name, f"joint_names[{index}]")
             if not name.strip():
                 self.fail(f"joint_names[{index}]", "must not be empty")
         duplicates = sorted({name for name in names if names.count(name) > 1})
@@ -298,6 +374,8 @@ class _Checker:
 
     def repetitions(self, document: dict) -> int:
         value = self.required(document, "repetitions")
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            self.fail("repetitions", f"must be an integer ≥ 1, got {_describe(value)}")
+        if isinstance(value, bool) or not isinstance(value, int) \
+                or not 1 <= value <= MAX_REPETITIONS:
+            self.fail("repetitions", f"must be an integer ≥ 1 and ≤ {MAX_REPETITIONS}, got "
+                      f"{_describe(value)}")
         return value
