@@ -6,6 +6,15 @@ import numpy as np
 
 from .errors import PlanningError
 
+# Interpolation and planning work in the caller's units: they take powers of durations up
+# to the sixth and squares of positions, which must stay within float64 (about 1e-308 to
+# 1e308). Within these bounds a random sweep of scales plans without a floating-point
+# warning (test/core/test_errors.py; thousands in benchmarks/fuzz_requests.py); beyond
+# them positions of 1e300 overflowed and were reported as an infeasible velocity.
+MAX_MAGNITUDE = 1e100       # positions, boundary states, limits
+MIN_LIMIT = 1e-100
+MIN_DURATION, MAX_DURATION = 1e-30, 1e40     # seconds; 1e40 s is 3e32 years
+
 
 def brief(value, width: int = 40) -> str:
     """``repr(value)`` on one line and at most ``width`` characters, for error messages."""
@@ -38,9 +47,17 @@ def as_float_array(value, field: str) -> np.ndarray:
     return array
 
 
+def _within_magnitude(array: np.ndarray, field: str) -> np.ndarray:
+    largest = np.abs(array).max(initial=0.0)
+    if largest > MAX_MAGNITUDE:
+        raise PlanningError(f"{field}: at most {MAX_MAGNITUDE:g} in magnitude can be "
+                            f"computed with in floating point, got {largest:.3g}")
+    return array
+
+
 def as_positions(positions) -> np.ndarray:
     """Via points as an (N, J) array; a 1-D sequence is one joint."""
-    array = as_float_array(positions, "positions")
+    array = _within_magnitude(as_float_array(positions, "positions"), "positions")
     if array.ndim == 1:
         array = array[:, None]
     if array.ndim != 2 or array.shape[1] == 0:
@@ -58,12 +75,16 @@ def as_durations(durations, num_segments: int, field: str = "durations") -> np.n
             f"via points, got shape {array.shape}")
     if np.any(array <= 0):
         raise PlanningError(f"{field}: must be positive, got {array.min():g}")
+    if array.min() < MIN_DURATION or array.max() > MAX_DURATION:
+        raise PlanningError(f"{field}: from {MIN_DURATION:g} to {MAX_DURATION:g} s can be "
+                            f"computed with in floating point, got {array.min():.3g} to "
+                            f"{array.max():.3g}")
     return array
 
 
 def per_joint(value, num_joints: int, field: str) -> np.ndarray:
     """A scalar broadcast to every joint, or one value per joint, as a (J,) array."""
-    array = as_float_array(value, field)
+    array = _within_magnitude(as_float_array(value, field), field)
     if array.ndim == 0:
         return np.full(num_joints, float(array))
     if array.shape != (num_joints,):
@@ -72,44 +93,23 @@ def per_joint(value, num_joints: int, field: str) -> np.ndarray:
     return array
 
 
-# The planner works in the caller's units: it takes powers of durations up to the sixth
-# and squares of positions, which must stay within float64 (about 1e-308 to 1e308).
-# Inside these bounds a random sweep of scales plans without a floating-point warning
-# (test/core/test_errors.py, benchmarks/fuzz_requests.py); outside them it overflowed
-# and reported nonsense, such as an infeasible velocity for a motion of 1e300.
-MAX_MAGNITUDE = 1e100
-MIN_LIMIT = 1e-100
-MAX_TIME_SCALE = 1e40       # seconds: 3e32 years
+def check_planning_range(points: np.ndarray, limits: np.ndarray) -> None:
+    """Refuse limits whose plan through ``points`` (N, J) the planner cannot compute.
 
-
-def check_planning_range(points: np.ndarray, limits: np.ndarray,
-                         initial_durations: np.ndarray | None = None) -> None:
-    """Refuse a planning problem whose numbers the planner cannot compute with.
-
-    points (N, J); limits (3, J) velocity, acceleration, jerk. The time scale of a joint
-    is the least time its largest segment takes at each limit alone, a lower bound of
-    any plan's duration.
+    limits (3, J): velocity, acceleration, jerk. A joint's time scale is the least time
+    its largest segment takes at each limit alone, a lower bound of any plan's duration.
     """
-    for field, values in (("positions", points), ("limits", limits)):
-        largest = np.abs(values).max()
-        if largest > MAX_MAGNITUDE:
-            raise PlanningError(f"{field}: at most {MAX_MAGNITUDE:g} in magnitude can be "
-                                f"planned in floating point, got {largest:.3g}")
     smallest = limits.min()
     if smallest < MIN_LIMIT:
         raise PlanningError(f"limits: at least {MIN_LIMIT:g} can be planned in floating "
                             f"point, got {smallest:.3g}")
     travel = np.abs(np.diff(points, axis=0)).max(axis=0, initial=0.0)
-    with np.errstate(over="ignore"):            # an overflow is a time scale beyond any bound
-        scales = np.stack([travel / limits[0], np.sqrt(travel / limits[1]),
-                           np.cbrt(travel / limits[2])])
+    scales = np.stack([travel / limits[0], np.sqrt(travel / limits[1]),
+                       np.cbrt(travel / limits[2])])
     order, joint = np.unravel_index(np.argmax(scales), scales.shape)
-    if scales[order, joint] > MAX_TIME_SCALE:
+    if scales[order, joint] > MAX_DURATION:
         name = ("velocity", "acceleration", "jerk")[order]
         raise PlanningError(
             f"limits.{name}: joint {joint} needs at least {scales[order, joint]:.3g} s to "
             f"travel {travel[joint]:.3g} at {name} limit {limits[order, joint]:.3g}; at most "
-            f"{MAX_TIME_SCALE:g} s can be planned in floating point")
-    if initial_durations is not None and initial_durations.max() > MAX_TIME_SCALE:
-        raise PlanningError(f"initial_durations: at most {MAX_TIME_SCALE:g} s can be "
-                            f"planned in floating point, got {initial_durations.max():.3g}")
+            f"{MAX_DURATION:g} s can be planned in floating point")

@@ -799,7 +799,7 @@ def plan_min_time(positions, limits: Limits, method: str = "5455",
     initial = None if initial_durations is None else \
         as_durations(initial_durations, len(points) - 1, "initial_durations")
     check_boundary_feasible(start_state, end_state, table)
-    check_planning_range(points, table, initial)
+    check_planning_range(points, table)
     problem = TimingProblem(spec, points, table, start_state, end_state, objective)
     with single_blas_thread():
         if problem.at_rest and not displacements(points, table).any():
