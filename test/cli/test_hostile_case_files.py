@@ -89,3 +89,26 @@ def test_hostile_case_files_keep_the_contract(cli, tmp_path, command):
             assert names_a_field(reason.removeprefix(f"{path}: ")), context
         else:
             assert result.err == "", context
+
+
+PARAMETER_FILES = {
+    "400-digit rate": ("--planner-config", "traj5455_planner:\n  ros__parameters:\n"
+                       f"    publish_rate: {'9' * 400}\n", "publish_rate: must be finite"),
+    "400-digit window": ("--planner-config", "traj5455_planner:\n  ros__parameters:\n"
+                         f"    window_size: {'9' * 400}\n", "window_size: 99999"),
+    "400-digit bandwidth": ("--gantry-config", "traj5455_gantry:\n  ros__parameters:\n"
+                            f"    servo_bandwidth: [{'9' * 400}]\n",
+                            "servo_bandwidth[0]: must be finite"),
+    "nesting 5000 deep": ("--gantry-config", "a: " + "[" * 5000 + "]" * 5000 + "\n",
+                          "--gantry-config: "),
+}
+
+
+@pytest.mark.parametrize("name", PARAMETER_FILES)
+def test_hostile_parameter_files_are_exit_2_naming_the_parameter(cli, case_file, tmp_path,
+                                                                 name):
+    option, text, words = PARAMETER_FILES[name]
+    parameters = tmp_path / "parameters.yaml"
+    parameters.write_text(text, encoding="utf-8")
+    case = case_file(BASE + "positions: [[0], [1]]\n")
+    cli("simulate", case, option, parameters).assert_one_line_error(2, words)

@@ -49,13 +49,18 @@ def test_a_leading_slash_names_the_same_node(tmp_path):
     ("node: [1, 2]\n", "node: must hold a ros__parameters mapping"),
     ("node:\n  parameters: {}\n", "node: must hold a ros__parameters mapping"),
     ("node: {ros__parameters: [1]}\n", "node: must hold"),
-    ("node: {ros__parameters: {a: 1}\n", "not valid YAML"),
-], ids=["list", "not-a-mapping", "no-ros-parameters", "parameters-list", "bad-yaml"])
+    ("node: {ros__parameters: {a: 1}\n", "not valid YAML: line 2, column 1: expected ','"),
+    ("node: " + "[" * 5000 + "]" * 5000, "not valid YAML: line 1, column 106: nested deeper"),
+    ("node: {ros__parameters: {a: " + "9" * 5000 + "}}", "an integer of 5000 digits"),
+    ("? [a]\n: 1\n", "not valid YAML: line 1, column 3: found unhashable key"),
+], ids=["list", "not-a-mapping", "no-ros-parameters", "parameters-list", "bad-yaml", "deep",
+        "long-int", "complex-key"])
 def test_unusable_files_name_the_problem(tmp_path, text, problem):
-    with pytest.raises(NodeParameterFileError, match=problem):
+    with pytest.raises(NodeParameterFileError, match=problem) as error:
         load_node_parameters(write(tmp_path, text), "node")
+    assert "\n" not in str(error.value)
 
 
 def test_a_missing_file_says_so(tmp_path):
-    with pytest.raises(NodeParameterFileError, match="cannot read it"):
+    with pytest.raises(NodeParameterFileError, match="absent.yaml: no such file"):
         load_node_parameters(tmp_path / "absent.yaml", "node")

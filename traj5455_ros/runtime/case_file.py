@@ -88,9 +88,9 @@ class RepetitiveCase:
     units: str | None
 
 
-class _CaseLoader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 booleans and exponent floats, refusing duplicate keys,
-    keys that are not scalars and nesting deeper than MAX_DEPTH."""
+class BoundedLoader(yaml.SafeLoader):
+    """SafeLoader refusing nesting deeper than MAX_DEPTH and integers too long to read,
+    with a mark, rather than a RecursionError or a ValueError."""
 
     _depth = 0
 
@@ -103,6 +103,49 @@ class _CaseLoader(yaml.SafeLoader):
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
+
+    def construct_yaml_int(self, node):
+        try:
+            return super().construct_yaml_int(node)
+        except ValueError:      # Python reads at most 4300 digits
+            raise yaml.constructor.ConstructorError(
+                None, None, f"an integer of {len(node.value)} digits is too long to read",
+                node.start_mark) from None
+
+
+BoundedLoader.add_constructor("tag:yaml.org,2002:int", BoundedLoader.construct_yaml_int)
+
+
+class YamlFileError(ValueError):
+    """A file that is not readable YAML text; the message says where and what."""
+
+
+def read_yaml(path, loader: type[BoundedLoader] = BoundedLoader):
+    """The document in the YAML (or JSON) file at ``path``, or a one-line YamlFileError."""
+    try:
+        with open(path, "rb") as stream:
+            data = stream.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise YamlFileError("no such file") from None
+    except OSError as error:
+        raise YamlFileError(f"cannot read it: {error.strerror or error}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise YamlFileError(f"larger than {MAX_FILE_BYTES // 2**20} MiB; a case or "
+                            "parameter file is text of a few kB")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise YamlFileError(f"cannot read it: not UTF-8 text (byte {error.start}: "
+                            f"{error.reason})") from None
+    try:
+        return yaml.load(text, Loader=loader)
+    except yaml.YAMLError as error:
+        raise YamlFileError(f"not valid YAML: {_yaml_problem(error, text)}") from None
+
+
+class _CaseLoader(BoundedLoader):
+    """BoundedLoader with YAML 1.2 booleans and exponent floats, refusing duplicate keys
+    and keys that are not scalars."""
 
 
 _CaseLoader.yaml_implicit_resolvers = {
@@ -145,43 +188,17 @@ def _construct_text(loader: _CaseLoader, node: yaml.ScalarNode) -> str:
         return text
 
 
-def _construct_integer(loader: _CaseLoader, node: yaml.ScalarNode) -> int:
-    try:
-        return yaml.SafeLoader.construct_yaml_int(loader, node)
-    except ValueError:      # Python reads at most 4300 digits
-        raise yaml.constructor.ConstructorError(
-            None, None, f"an integer of {len(node.value)} digits is too long to read",
-            node.start_mark) from None
-
-
 _CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _CaseLoader.add_constructor("tag:yaml.org,2002:str", _construct_text)
-_CaseLoader.add_constructor("tag:yaml.org,2002:int", _construct_integer)
 
 
 def load_case_file(path) -> Case | RepetitiveCase:
     """Read and validate a case file; every problem is a CaseFileError naming the field."""
     source = str(path)
     try:
-        with open(path, "rb") as stream:
-            data = stream.read(MAX_FILE_BYTES + 1)
-    except FileNotFoundError:
-        raise CaseFileError(source, "", "no such file") from None
-    except OSError as error:
-        raise CaseFileError(source, "", f"cannot read it: {error.strerror or error}") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise CaseFileError(source, "", f"larger than {MAX_FILE_BYTES // 2**20} MiB; a case "
-                            "file is text of a few kB")
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise CaseFileError(source, "", f"cannot read it: not UTF-8 text (byte "
-                            f"{error.start}: {error.reason})") from None
-    try:
-        document = yaml.load(text, Loader=_CaseLoader)
-    except yaml.YAMLError as error:
-        raise CaseFileError(source, "", f"not valid YAML: {_yaml_problem(error, text)}") \
-            from None
+        document = read_yaml(path, _CaseLoader)
+    except YamlFileError as error:
+        raise CaseFileError(source, "", str(error)) from None
     return parse_case(document, source)
 
 

@@ -8,9 +8,7 @@ as rcl applies them. Nested mappings (parameter namespaces) are flattened with d
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import yaml
+from .case_file import YamlFileError, read_yaml
 
 __all__ = ["NodeParameterFileError", "load_node_parameters"]
 
@@ -35,12 +33,9 @@ def _flatten(mapping: dict, prefix: str = "") -> dict[str, object]:
 def load_node_parameters(path, node_name: str) -> dict[str, object]:
     """``{parameter: value}`` for ``node_name`` (no leading slash) in the file at ``path``."""
     try:
-        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except OSError as error:
-        raise NodeParameterFileError(f"{path}: cannot read it: {error.strerror or error}") \
-            from None
-    except yaml.YAMLError as error:
-        raise NodeParameterFileError(f"{path}: not valid YAML: {error}") from None
+        document = read_yaml(path)
+    except YamlFileError as error:
+        raise NodeParameterFileError(f"{path}: {error}") from None
     if not isinstance(document, dict):
         raise NodeParameterFileError(f"{path}: must map node names to ros__parameters")
     values: dict[str, object] = {}

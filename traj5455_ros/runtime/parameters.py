@@ -13,6 +13,7 @@ parameters are declared the same way). Print the README table with
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
@@ -95,12 +96,14 @@ class ParameterSpec:
                 raise ParameterError(f"{field}: must be an integer, got {value!r}")
             value = int(value)
         else:
-            value = float(value)
+            # an int beyond every float (a YAML file's 400 digits) is as unusable as inf
+            value = float(value) if abs(value) <= sys.float_info.max else math.inf
             if not math.isfinite(value):
                 raise ParameterError(f"{field}: must be finite, got {value!r}")
         if self.minimum is not None and not self.minimum <= value <= self.maximum:
+            shown = f"{value:g}" if isinstance(value, float) else str(value)  # 400-digit ints
             raise ParameterError(
-                f"{field}: {value:g} is outside [{self.minimum:g}, {self.maximum:g}]")
+                f"{field}: {shown} is outside [{self.minimum:g}, {self.maximum:g}]")
         return value
 
 
