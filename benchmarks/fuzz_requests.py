@@ -1,6 +1,7 @@
 """The error contract under many hostile inputs: the long run of the CI property suites.
 
-    python3 benchmarks/fuzz_requests.py [--requests 5000] [--case-files 2000] [--scales 3000] [--seed 0]
+    python3 benchmarks/fuzz_requests.py [--requests 5000] [--case-files 2000] [--scales 3000]
+                                         [--seed 0]
 
 Three generators (test/hostile_inputs.py, shared with test/core/test_errors.py and
 test/cli/test_hostile_case_files.py): core API calls with one hostile field, case files

@@ -173,10 +173,9 @@ CASE_FIELDS = ("name", "units", "method", "joint_names", "positions", "limits", 
                "end", "speed_up", "cycle", "slow_down", "repetitions")
 # what may come first in a one-line reason: a field (with indices and sub-keys), or, for
 # the file as a whole, what is wrong with it
-_FIELD = (r"(?:" + "|".join(CASE_FIELDS + ("durations", "initial_durations", "t",
-                                            "derivative", "cost", "cost_options",
-                                            "time_weight", "jerk_weight")) + r")"
-          r"(?:\[-?\d+\])*(?:\.\w+)?(?:\[-?\d+\])*")
+_NAMES = CASE_FIELDS + ("durations", "initial_durations", "t", "derivative", "cost",
+                        "cost_options", "time_weight", "jerk_weight")
+_FIELD = r"(?:" + "|".join(_NAMES) + r")(?:\[-?\d+\])*(?:\.\w+)?(?:\[-?\d+\])*"
 _FILE_PROBLEMS = (r"not valid YAML: line \d+, column \d+", r"larger than", "cannot read it",
                   "must be a mapping", "no such file", r"unknown key", r"missing")
 NAMED_REASON = re.compile(

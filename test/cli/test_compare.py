@@ -9,7 +9,7 @@ import pytest
 
 from traj5455_ros.cli import main
 from traj5455_ros.cli.arguments import DEFAULT_METHODS
-from traj5455_ros.cli.compare import ROWS
+from traj5455_ros.cli.tables import COMPARISON_ROWS as ROWS
 from traj5455_ros.core import trajectory_metrics
 from traj5455_ros.core.optimization import plan_min_time
 from traj5455_ros.runtime.case_file import load_case_file

@@ -1,6 +1,9 @@
-"""The traj5455 entry: subcommand registration, --version, and no traceback on a bug."""
+"""The traj5455 entry: subcommand registration, --version, no traceback on a bug, and
+subcommands that do not reach into each other."""
 
+import ast
 import importlib
+from pathlib import Path
 
 import pytest
 
@@ -38,3 +41,16 @@ def test_a_bug_is_one_line_with_exit_70_unless_the_traceback_is_asked_for(
     monkeypatch.setenv(TRACEBACK_VARIABLE, "1")
     with pytest.raises(RuntimeError):
         cli("demo", "--out", tmp_path)
+
+
+def test_no_subcommand_imports_another():
+    """Subcommands share library functions and the CLI's own helpers (arguments, output,
+    tables, plotting, errors), never each other's internals (demo once imported three)."""
+    folder = Path(package.__file__).parent
+    for name in SUBCOMMANDS:
+        tree = ast.parse((folder / f"{name}.py").read_text(encoding="utf-8"))
+        imported = {node.module for node in ast.walk(tree)
+                    if isinstance(node, ast.ImportFrom) and node.module}
+        siblings = {module for module in imported
+                    if module.rsplit(".", 1)[-1] in set(SUBCOMMANDS) - {name}}
+        assert not siblings, f"{name} imports {siblings}"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from traj5455_ros.cli import main
-from traj5455_ros.cli.simulate import ROWS
+from traj5455_ros.cli.tables import SIMULATION_ROWS as ROWS
 from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.runtime.closed_loop import case_setup, simulate_case
 from traj5455_ros.runtime.execution_metrics import execution_metrics
@@ -114,7 +114,7 @@ BAD_INPUT = {
                                     "q"], "--axis"),
     "missing gantry config": (lambda write: ["simulate", write(SMALL), "--gantry-config",
                                              "/nonexistent/gantry.yaml"],
-                              "--gantry-config: /nonexistent/gantry.yaml: cannot read it"),
+                              "--gantry-config: /nonexistent/gantry.yaml: no such file"),
     "planner config not a mapping": (
         lambda write: ["simulate", write(SMALL), "--planner-config", write("[1, 2]\n", "p.yaml")],
         "--planner-config"),

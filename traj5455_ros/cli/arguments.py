@@ -1,4 +1,5 @@
-"""Argument parsing shared by the subcommands: one-line errors and checked value types."""
+"""Arguments shared by the subcommands: one-line errors, checked value types, and what
+the case and node-file arguments name."""
 
 from __future__ import annotations
 
@@ -9,8 +10,18 @@ import textwrap
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.runtime import case_file
 from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
+from traj5455_ros.runtime.closed_loop import CaseSetup, ClosedLoopError, case_setup
+from traj5455_ros.runtime.node_parameter_file import NodeParameterFileError, \
+    load_node_parameters
+from traj5455_ros.runtime.parameters import ParameterError
+from traj5455_ros.share import config_file
 
 from .errors import EXIT_USAGE, CliError
+from .plotting import require_figure_file
+
+DEFAULT_METHOD = "5455"
+PLANNER_NODE, GANTRY_NODE = "traj5455_planner", "traj5455_gantry"
+PLANNER_CONFIG, GANTRY_CONFIG = "planner.yaml", "gantry.yaml"
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -46,8 +57,11 @@ def add_case_argument(parser: argparse.ArgumentParser, kinds: str) -> None:
 DEFAULT_METHODS = ("spl3j", "434", "445", "5455", "bspl5j", "545", "5555")
 
 
-def add_method_arguments(parser: argparse.ArgumentParser, verb: str, plotted: str) -> None:
-    """--methods (the columns) and --axis (the joint --plot draws) of compare and simulate."""
+def add_comparison_arguments(parser: argparse.ArgumentParser, verb: str, plotted: str,
+                             json_fields: str, drawing: str) -> None:
+    """What compare and simulate share: the case, --methods (the table's columns), --axis
+    (the joint --plot draws), --json and --plot."""
+    add_case_argument(parser, "via points")
     parser.add_argument("--methods", nargs="+", choices=tuple(METHODS), metavar="METHOD",
                         default=list(DEFAULT_METHODS),
                         help=f"methods to {verb}, in column order (default: "
@@ -55,6 +69,68 @@ def add_method_arguments(parser: argparse.ArgumentParser, verb: str, plotted: st
     parser.add_argument("--axis", metavar="JOINT",
                         help=f"joint whose {plotted} --plot draws, by name or index (default: "
                         "the joint named z, else the last joint)")
+    add_json_argument(parser, "the table", json_fields)
+    add_plot_argument(parser, drawing)
+
+
+def add_json_argument(parser: argparse.ArgumentParser, instead_of: str, fields: str) -> None:
+    parser.add_argument("--json", action="store_true",
+                        help=f"print one JSON object instead of {instead_of}: {fields}")
+
+
+def add_plot_argument(parser: argparse.ArgumentParser, drawing: str) -> None:
+    parser.add_argument("--plot", metavar="FILE",
+                        help=f"write a PNG of {drawing} (needs the `plot` extra: matplotlib)")
+
+
+def joint_to_plot(args: argparse.Namespace, case: Case) -> int | None:
+    """The joint --plot draws, or None without --plot; --axis and the figure's format are
+    checked before any planning."""
+    if args.axis is not None and not args.plot:
+        raise CliError("--axis: chooses the joint drawn by --plot; give --plot FILE too")
+    if not args.plot:
+        return None
+    require_figure_file(args.plot)
+    return plotted_joint(case, args.axis)
+
+
+def plotted_joint(case: Case, axis: str | None) -> int:
+    """Index of the joint named or numbered by --axis (default: z, else the last)."""
+    names = list(case.joint_names)
+    if axis is None:
+        return names.index("z") if "z" in names else len(names) - 1
+    if axis in names:
+        return names.index(axis)
+    if axis.isdigit() and int(axis) < len(names):
+        return int(axis)
+    raise CliError(f"--axis: no joint {axis!r}; joints: {', '.join(names)} "
+                   f"(or an index 0 to {len(names) - 1})")
+
+
+def _node_values(path: str | None, default: str, node: str, option: str) -> dict:
+    """The node's parameters from ``path`` (or the shipped file; none shipped: defaults)."""
+    if path is None:
+        shipped = config_file(default)
+        if not shipped.is_file():
+            return {}
+        path = str(shipped)
+    try:
+        return load_node_parameters(path, node)
+    except NodeParameterFileError as error:
+        raise CliError(f"{option}: {error}") from None
+
+
+def node_file_setup(case: Case, planner_file: str | None = None,
+                    gantry_file: str | None = None) -> CaseSetup:
+    """Both nodes' parameters from their files (default: the shipped ones), fitted to
+    ``case``; CliError naming the option or the parameter that does not fit."""
+    planner_values = _node_values(planner_file, PLANNER_CONFIG, PLANNER_NODE,
+                                  "--planner-config")
+    gantry_values = _node_values(gantry_file, GANTRY_CONFIG, GANTRY_NODE, "--gantry-config")
+    try:
+        return case_setup(case, planner_values, gantry_values)
+    except (ParameterError, ClosedLoopError) as error:
+        raise CliError(str(error)) from None
 
 
 def via_point_case(path: str) -> Case:

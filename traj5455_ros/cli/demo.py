@@ -8,18 +8,19 @@ from pathlib import Path
 
 import numpy as np
 
+from traj5455_ros.cases.case_planning import PlannedCase, plan_case
+from traj5455_ros.core.comparison import compare_methods
 from traj5455_ros.core.metrics import STEP_TOLERANCE, knot_jumps
 from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.share import config_file
+from traj5455_ros.simulation.method_comparison import simulate_methods
 
-from .arguments import DEFAULT_METHODS
-from .compare import (compare_case, comparison_table, failure, plot_results,
-                      plotted_joint)
-from .errors import CliError
+from .arguments import DEFAULT_METHOD, DEFAULT_METHODS, node_file_setup, plotted_joint
+from .errors import CliError, no_method_planned
 from .output import format_table
-from .plan import DEFAULT_METHOD, PlannedCase, plan_case
-from .plotting import PlottingUnavailable, plot_phases, require_matplotlib
-from .simulate import node_file_setup, plot_simulation, simulate_methods, simulation_table
+from .plotting import (PlottingUnavailable, plot_method_comparison, plot_phases,
+                       plot_simulation, require_matplotlib)
+from .tables import comparison_table, simulation_table
 
 COMPARISON_CASES = ("pick_and_place.yaml", "circle.yaml")
 # run on the simulated gantry after each comparison: the paper's vibration claim (5455
@@ -108,8 +109,9 @@ def run(args: argparse.Namespace) -> int:
         _progress(step, total, f"{name}: planning {len(DEFAULT_METHODS)} methods for "
                   "minimum time")
         started = time.perf_counter()
-        results = compare_case(case, DEFAULT_METHODS)
-        error = failure(results)
+        results = compare_methods(case.positions, case.limits, DEFAULT_METHODS, case.start,
+                                  case.end)
+        error = no_method_planned(results)
         if error:
             raise error
         print(comparison_table(case, results))
@@ -121,7 +123,8 @@ def run(args: argparse.Namespace) -> int:
         print(simulation_table(case, simulated, setup))
         if plotting:
             path = directory / f"{case.name}_compare.png"
-            plot_results(str(path), case, results, plotted_joint(case, None), option="demo")
+            plot_method_comparison(str(path), case, results, plotted_joint(case, None),
+                                   option="demo")
             written.append(path)
             path = directory / f"{case.name}_simulate.png"
             plot_simulation(str(path), case, simulated, plotted_joint(case, None),

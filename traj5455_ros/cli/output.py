@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 from typing import TextIO
 
@@ -48,6 +49,17 @@ def _plain(value):
 def write_json(document: dict, stream: TextIO) -> None:
     """One JSON object on one line; NaN or inf is a bug, so it raises rather than print."""
     stream.write(json.dumps(document, default=_plain, allow_nan=False) + "\n")
+
+
+def print_report(args, table: str, document: dict) -> None:
+    """``table``, or with --json ``document``; then the figure --plot wrote, if any (on
+    stderr under --json, so that stdout holds the JSON object alone)."""
+    if args.json:
+        write_json(document, sys.stdout)
+    else:
+        print(table)
+    if args.plot:
+        print(f"wrote {args.plot}", file=sys.stderr if args.json else sys.stdout)
 
 
 def sample_times(duration: float, rate: float) -> np.ndarray:

@@ -4,19 +4,19 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import dataclass, field
 
-from traj5455_ros.core import Trajectory, check_limits, plan_min_time, plan_repetitive
+from traj5455_ros.cases.case_planning import PlannedCase, plan_case
+from traj5455_ros.core import check_limits
 from traj5455_ros.core.costs import COSTS
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
 
-from .arguments import add_case_argument, positive_number
+from .arguments import (DEFAULT_METHOD, add_case_argument, add_json_argument,
+                        add_plot_argument, positive_number)
 from .errors import CliError
 from .output import QUANTITY_NAMES, format_table, quantity_unit, write_json, write_samples_csv
 from .plotting import plot_trajectory, require_figure_file
 
-DEFAULT_METHOD = "5455"
 DEFAULT_RATE = 1000.0
 
 DESCRIPTION = """\
@@ -41,56 +41,17 @@ def add_parser(subparsers) -> None:
                         help="what to minimize: time, time plus ∫jerk² (time_jerk) or "
                         "plus ∫acceleration² (time_energy), weights 1 (default: time; "
                         "repetitive cases: time only)")
-    parser.add_argument("--json", action="store_true",
-                        help="print one JSON object instead of the summary: method, cost, "
-                        "total_time, durations, peaks {velocity, acceleration, jerk} (one "
-                        "value per joint), limits, compute_seconds, iterations, status, "
-                        "joint_names (and phases, for a repetitive case)")
+    add_json_argument(parser, "the summary", "method, cost, total_time, durations, peaks "
+                      "{velocity, acceleration, jerk} (one value per joint), limits, "
+                      "compute_seconds, iterations, status, joint_names (and phases, for a "
+                      "repetitive case)")
     parser.add_argument("--csv", metavar="FILE",
                         help="write samples: t, then position.J, velocity.J, "
                         "acceleration.J, jerk.J for every joint J")
     parser.add_argument("--rate", metavar="HZ", type=positive_number, default=DEFAULT_RATE,
                         help=f"sample rate of --csv (default: {DEFAULT_RATE:g} Hz)")
-    parser.add_argument("--plot", metavar="FILE",
-                        help="write a PNG of position, velocity, acceleration and jerk with "
-                        "the limits (needs the `plot` extra: matplotlib)")
+    add_plot_argument(parser, "position, velocity, acceleration and jerk with the limits")
     parser.set_defaults(run=run)
-
-
-@dataclass
-class PlannedCase:
-    """What every output of ``plan`` needs, for a via-point or a repetitive case."""
-
-    trajectory: Trajectory
-    method: str
-    cost: str
-    compute_seconds: float
-    iterations: int
-    status: str
-    # name, via_points, total_time, durations, repetitions of each phase of a repetitive case
-    phases: list[dict] = field(default_factory=list)
-
-
-def plan_case(case: Case | RepetitiveCase, method: str, cost: str) -> PlannedCase:
-    if isinstance(case, Case):
-        plan = plan_min_time(case.positions, case.limits, method, case.start, case.end,
-                             cost=cost)
-        return PlannedCase(plan.trajectory, plan.method, plan.cost, plan.compute_seconds,
-                           plan.iterations, plan.status)
-    if cost != "time":
-        raise CliError(f"--cost: a repetitive case is planned for minimum time only, "
-                       f"got {cost!r}")
-    task = plan_repetitive(case.speed_up, case.cycle, case.slow_down, case.repetitions,
-                           case.limits, method)
-    runs = {"speed_up": 1, "cycle": case.repetitions, "slow_down": 1}
-    phases = [dict(name=name, via_points=len(getattr(case, name)),
-                   total_time=getattr(task, name).total_time,
-                   durations=getattr(task, name).durations, repetitions=count)
-              for name, count in runs.items()]
-    plans = (task.speed_up, task.cycle, task.slow_down)
-    statuses = sorted({plan.status for plan in plans})
-    return PlannedCase(task.trajectory, task.cycle.method, "time", task.compute_seconds,
-                       sum(plan.iterations for plan in plans), ",".join(statuses), phases)
 
 
 def _peak_cells(peak: float, limit: float) -> str:
@@ -151,6 +112,9 @@ def run(args: argparse.Namespace) -> int:
     case = load_case_file(args.case)
     if args.plot:
         require_figure_file(args.plot)      # before planning: a missing extra fails at once
+    if isinstance(case, RepetitiveCase) and args.cost != "time":
+        raise CliError(f"--cost: a repetitive case is planned for minimum time only, "
+                       f"got {args.cost!r}")
     planned = plan_case(case, args.method or case.method or DEFAULT_METHOD, args.cost)
     notes = []
     if args.csv:

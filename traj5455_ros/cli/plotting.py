@@ -11,6 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from traj5455_ros.core import Trajectory
+from traj5455_ros.core.comparison import MethodResult
+from traj5455_ros.runtime.case_file import Case
+from traj5455_ros.simulation.method_comparison import SimulationResult
 
 from .errors import CliError
 from .output import QUANTITY_NAMES, quantity_unit
@@ -101,26 +104,6 @@ def plot_trajectory(path: str, trajectory: Trajectory, joint_names, limits: np.n
     save_figure(figure, path, option)
 
 
-def plot_comparison(path: str, trajectories: list[Trajectory], joint: int, joint_name: str,
-                    title: str, units: str | None, option: str = "--plot") -> None:
-    """Acceleration and jerk of one joint, one line per method (the paper's Figs. 2, 4)."""
-    figure = require_matplotlib(option)(2)
-    panels = figure.subplots(2, 1, sharex=True)
-    for trajectory in trajectories:
-        times = _times(trajectory)
-        for axes, order in zip(panels, (2, 3)):
-            axes.plot(times, trajectory.evaluate(times, order)[:, joint], linewidth=1.2,
-                      label=trajectory.method)
-    for axes, order in zip(panels, (2, 3)):
-        axes.set_ylabel(f"{joint_name} {QUANTITY_NAMES[order]}\n"
-                        f"[{quantity_unit(units, order)}]")
-        axes.grid(alpha=0.3)
-    panels[0].legend(loc="best", fontsize="small", ncols=4)
-    panels[0].set_title(title)
-    panels[-1].set_xlabel("time [s]")
-    save_figure(figure, path, option)
-
-
 def plot_phases(path: str, trajectory: Trajectory, joint_names, limits: np.ndarray,
                 phase_starts: list[tuple[str, float]], title: str, units: str | None,
                 option: str = "--plot") -> None:
@@ -143,4 +126,57 @@ def plot_phases(path: str, trajectory: Trajectory, joint_names, limits: np.ndarr
     panels[0].legend(loc="best", fontsize="small", ncols=len(joint_names))
     figure.suptitle(title)
     panels[-1].set_xlabel("time [s]")
+    save_figure(figure, path, option)
+
+
+def plot_method_comparison(path: str, case: Case, results: list[MethodResult], joint: int,
+                           option: str = "--plot") -> None:
+    """Acceleration and jerk of one joint, one line per planned method (the paper's Figs.
+    2 and 4)."""
+    figure = require_matplotlib(option)(2)
+    panels = figure.subplots(2, 1, sharex=True)
+    for trajectory in [r.plan.trajectory for r in results if r.plan]:
+        times = _times(trajectory)
+        for axes, order in zip(panels, (2, 3)):
+            axes.plot(times, trajectory.evaluate(times, order)[:, joint], linewidth=1.2,
+                      label=trajectory.method)
+    joint_name = case.joint_names[joint]
+    for axes, order in zip(panels, (2, 3)):
+        axes.set_ylabel(f"{joint_name} {QUANTITY_NAMES[order]}\n"
+                        f"[{quantity_unit(case.units, order)}]")
+        axes.grid(alpha=0.3)
+    panels[0].legend(loc="best", fontsize="small", ncols=4)
+    panels[0].set_title(f"{case.name}: {joint_name} axis, minimum-time plans")
+    panels[-1].set_xlabel("time [s]")
+    save_figure(figure, path, option)
+
+
+def plot_simulation(path: str, case: Case, results: list[SimulationResult], joint: int,
+                    option: str = "--plot") -> None:
+    """End-effector acceleration of one axis per method: whole run, and after arrival."""
+    figure = require_matplotlib(option)(2)
+    motion, residual = figure.subplots(2, 1)
+    name = case.joint_names[joint]
+    unit = quantity_unit(case.units, 2)
+    for result in results:
+        if result.metrics is None:
+            continue
+        run = result.run
+        line, = motion.plot(run.times - run.start_time,
+                            run.end_effector_acceleration[:, joint], linewidth=1.0,
+                            label=f"{result.method} ({result.metrics.execution_time:.2f} s)")
+        motion.axvline(run.end_time - run.start_time, color=line.get_color(), linestyle=":",
+                       linewidth=0.9)
+        after = run.times >= run.end_time
+        residual.plot(run.times[after] - run.end_time,
+                      run.end_effector_acceleration[after, joint], color=line.get_color(),
+                      linewidth=1.0, label=result.method)
+    motion.set_title(f"{case.name}: end-effector acceleration along {name}, closed loop "
+                     f"(dotted: arrival)")
+    motion.set_xlabel("time from start [s]")
+    residual.set_xlabel("time after arrival [s]")
+    for axes in (motion, residual):
+        axes.set_ylabel(f"{name} acceleration\n[{unit}]")
+        axes.grid(alpha=0.3)
+    motion.legend(loc="best", fontsize="small", ncols=4)
     save_figure(figure, path, option)

@@ -1,0 +1,34 @@
+"""One via-point case run in closed loop once per method, and the vibration each leaves:
+the paper's measured comparison (Fig. 3, Tables 2 and 3) on the simulated gantry."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..runtime.case_file import Case
+from ..runtime.closed_loop import CaseSetup, ClosedLoopRun, simulate_case
+from ..runtime.execution_metrics import ExecutionMetrics, execution_metrics
+from ..runtime.outcome import Outcome
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One method's run and figures, or why it has none (the run's outcome and reason)."""
+
+    method: str
+    run: ClosedLoopRun
+    metrics: ExecutionMetrics | None
+    error: str | None = None
+
+
+def simulate_methods(case: Case, methods, setup: CaseSetup) -> list[SimulationResult]:
+    """Each method's closed-loop run of ``case``, in ``methods`` order."""
+    results = []
+    for method in dict.fromkeys(methods):
+        run = simulate_case(case, method, setup)
+        if run.outcome is not Outcome.COMPLETED:
+            ended = run.outcome.value if run.outcome else "no outcome"
+            results.append(SimulationResult(method, run, None, f"{ended}: {run.reason}"))
+            continue
+        results.append(SimulationResult(method, run, execution_metrics(run, case.positions[-1])))
+    return results
