@@ -7,7 +7,7 @@ Three generators (test/hostile_inputs.py, shared with test/core/test_errors.py a
 test/cli/test_hostile_case_files.py): core API calls with one hostile field, case files
 with one hostile part run through ``traj5455 plan`` and ``traj5455 compare`` in process,
 and plans at random scales within the planning range (core/inputs.py). Every outcome
-must be a result, or one PlanningError line (exit 2, or 1 for infeasible) naming the
+must be a result, or one InputError line (exit 2, or 1 for infeasible) naming the
 field; any other exception, exit status, warning or an unnamed reason is a violation,
 printed with the input that caused it. Prints the outcomes counted and the median time
 per draw; exits 1 if anything violated the contract.
@@ -33,7 +33,8 @@ from hostile_inputs import (call_api, hostile_case_file, hostile_request,  # noq
                             names_a_field)
 
 from traj5455_ros.cli import main  # noqa: E402
-from traj5455_ros.core import Limits, PlanningError, plan_min_time  # noqa: E402
+from traj5455_ros.core import Limits, plan_min_time  # noqa: E402
+from traj5455_ros.core.errors import InputError  # noqa: E402
 from traj5455_ros.core.inputs import MAX_MAGNITUDE, MIN_LIMIT  # noqa: E402
 
 
@@ -50,7 +51,7 @@ def fuzz_requests(rng, count: int, outcomes: Counter, violations: list, times: l
                 warnings.simplefilter("error")
                 call_api(function, kwargs)
             outcomes["api: ok"] += 1
-        except PlanningError as error:
+        except InputError as error:
             if not names_a_field(str(error)):
                 violations.append(f"api {function} {description}: unnamed: {error}")
             outcomes[f"api: {_first_word(str(error))}"] += 1
@@ -105,7 +106,7 @@ def fuzz_scales(rng, count: int, outcomes: Counter, violations: list, times: lis
                 warnings.simplefilter("error")
                 plan = plan_min_time(points, Limits(*limits), method)
             outcomes[f"scales: {plan.status}"] += 1
-        except PlanningError as error:
+        except InputError as error:
             if not names_a_field(str(error)):
                 violations.append(f"scales {method} {scale:.3g} {limits}: unnamed: {error}")
             outcomes[f"scales: {_first_word(str(error))}"] += 1

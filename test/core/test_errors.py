@@ -1,13 +1,19 @@
-"""Bad input to interpolate(): one PlanningError naming the field and the problem."""
+"""Bad input to the core API: one InputError (a PlanningError but for evaluating a
+trajectory) naming the field and the problem, without a warning; and the property suite
+of hostile requests (test/hostile_inputs.py; the long run: benchmarks/fuzz_requests.py)."""
 
 import warnings
 
 import numpy as np
 import pytest
+from hostile_inputs import call_api, hostile_request, names_a_field
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from traj5455_ros.core import BoundaryState, PlanningError, interpolate
+from traj5455_ros.core import (BoundaryState, Limits, PlanningError, interpolate, plan_min_time,
+                               plan_repetitive)
+from traj5455_ros.core.errors import EvaluationError, InputError
+from traj5455_ros.core.inputs import MAX_MAGNITUDE, MIN_LIMIT
 
 GOOD = dict(positions=np.zeros((5, 2)), durations=np.ones(4))
 
@@ -49,16 +55,11 @@ def test_bad_input_is_named(problem, changes, words):
 @pytest.mark.parametrize("derivative, t", [(6, 0.5), (-1, 0.5), (0, -0.1), (0, 4.5)])
 def test_evaluate_refuses_out_of_range(derivative, t):
     trajectory = interpolate(**GOOD)
-    with pytest.raises(PlanningError):
+    with pytest.raises(EvaluationError):
         trajectory.evaluate(t, derivative)
 
 
 # --- every numeric field of the public API, and the property suite of hostile requests
-
-from hostile_inputs import call_api, hostile_request, names_a_field  # noqa: E402
-
-from traj5455_ros.core import Limits, plan_min_time, plan_repetitive  # noqa: E402
-from traj5455_ros.core.inputs import MAX_MAGNITUDE, MIN_LIMIT  # noqa: E402
 
 HUGE = 10**309      # a Python int beyond the largest float: float(HUGE) is OverflowError
 POINTS = [[0.0, 0.0], [0.1, 0.2], [0.3, 0.1]]
@@ -83,8 +84,9 @@ HUGE_INT_CALLS = {
 
 
 @pytest.mark.parametrize("field", HUGE_INT_CALLS)
-def test_an_int_beyond_every_float_is_a_planning_error_naming_the_field(field):
-    with pytest.raises(PlanningError) as error:
+def test_an_int_beyond_every_float_is_an_input_error_naming_the_field(field):
+    # a PlanningError, except for evaluating a trajectory (EvaluationError)
+    with pytest.raises(EvaluationError if field == "t" else PlanningError) as error:
         HUGE_INT_CALLS[field]()
     assert str(error.value).startswith(f"{field}: ")
     assert "\n" not in str(error.value)
@@ -139,7 +141,7 @@ def test_any_scale_plans_or_is_refused_without_floating_point_warnings(
     assert np.isfinite(plan.total_time)
 
 
-def test_hostile_requests_plan_or_raise_one_planning_error_naming_the_field():
+def test_hostile_requests_plan_or_raise_one_input_error_naming_the_field():
     """A few hundred draws of hostile_inputs (the long run: benchmarks/fuzz_requests.py)."""
     rng = np.random.default_rng(20261216)
     for _ in range(150):
@@ -148,5 +150,5 @@ def test_hostile_requests_plan_or_raise_one_planning_error_naming_the_field():
             warnings.simplefilter("error")
             try:
                 call_api(function, kwargs)
-            except PlanningError as error:
+            except InputError as error:
                 assert names_a_field(str(error)), f"{description}: {error}"

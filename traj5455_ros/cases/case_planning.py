@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..core import PlanningError, Trajectory, plan_min_time, plan_repetitive
-from ..runtime.case_file import Case, RepetitiveCase
+from .case_file import Case, RepetitiveCase
 
 
 @dataclass

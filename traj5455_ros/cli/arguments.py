@@ -7,14 +7,15 @@ import argparse
 import math
 import textwrap
 
+from traj5455_ros.cases import case_file
+from traj5455_ros.cases.case_file import Case, RepetitiveCase, load_case_file
 from traj5455_ros.core.methods import METHODS
-from traj5455_ros.runtime import case_file
-from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
-from traj5455_ros.runtime.closed_loop import CaseSetup, ClosedLoopError, case_setup
-from traj5455_ros.runtime.node_parameter_file import NodeParameterFileError, \
+from traj5455_ros.cases.node_parameter_file import NodeParameterFileError, \
     load_node_parameters
-from traj5455_ros.runtime.parameters import ParameterError
+from traj5455_ros.common.parameter_schema import ParameterError
 from traj5455_ros.share import config_file
+from traj5455_ros.simulation.case_simulation import CaseSetup, case_setup
+from traj5455_ros.simulation.closed_loop import ClosedLoopError
 
 from .errors import EXIT_USAGE, CliError
 from .plotting import require_figure_file

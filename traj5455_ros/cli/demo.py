@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from traj5455_ros.cases.case_file import load_case_file
 from traj5455_ros.cases.case_planning import PlannedCase, plan_case
 from traj5455_ros.core.comparison import compare_methods
 from traj5455_ros.core.metrics import STEP_TOLERANCE, knot_jumps
-from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.share import config_file
 from traj5455_ros.simulation.method_comparison import simulate_methods
 

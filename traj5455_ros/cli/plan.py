@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from traj5455_ros.cases.case_file import Case, RepetitiveCase, load_case_file
 from traj5455_ros.cases.case_planning import PlannedCase, plan_case
 from traj5455_ros.core import check_limits
 from traj5455_ros.core.costs import COSTS
 from traj5455_ros.core.methods import METHODS
-from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
 
 from .arguments import (DEFAULT_METHOD, add_case_argument, add_json_argument,
                         add_plot_argument, positive_number)

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+from traj5455_ros.cases.case_file import Case
 from traj5455_ros.core import Trajectory
 from traj5455_ros.core.comparison import MethodResult
-from traj5455_ros.runtime.case_file import Case
 from traj5455_ros.simulation.method_comparison import SimulationResult
 
 from .errors import CliError

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from traj5455_ros.runtime.closed_loop import SETTLE_TIME
+from traj5455_ros.simulation.closed_loop import SETTLE_TIME
 from traj5455_ros.simulation.method_comparison import simulate_methods
 
 from .arguments import (GANTRY_CONFIG, PLANNER_CONFIG, add_comparison_arguments, joint_to_plot,

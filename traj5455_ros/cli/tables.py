@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from traj5455_ros.cases.case_file import Case
 from traj5455_ros.core.comparison import MethodResult
-from traj5455_ros.runtime.case_file import Case
-from traj5455_ros.runtime.closed_loop import SETTLE_TIME, CaseSetup
+from traj5455_ros.core.limits import QUANTITIES
+from traj5455_ros.simulation.case_simulation import CaseSetup
+from traj5455_ros.simulation.closed_loop import SETTLE_TIME
 from traj5455_ros.simulation.method_comparison import SimulationResult
 
 from .output import format_table, quantity_unit
@@ -31,8 +33,7 @@ def _row_units(units: str | None) -> dict:
 def _limits_line(case: Case) -> str:
     limits = case.limits.per_joint(len(case.joint_names))
     parts = []
-    for order, (name, row) in enumerate(zip(("velocity", "acceleration", "jerk"), limits),
-                                        start=1):
+    for order, (name, row) in enumerate(zip(QUANTITIES, limits), start=1):
         values = f"{row[0]:g}" if (row == row[0]).all() else "/".join(f"{v:g}" for v in row)
         parts.append(f"{name} {values} {quantity_unit(case.units, order)}")
     return "limits per joint: " + ", ".join(parts)

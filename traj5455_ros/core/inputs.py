@@ -1,10 +1,15 @@
-"""Conversion of user input to checked float arrays; errors name the field."""
+"""Conversion of user input to checked float arrays; errors name the field.
+
+``as_float_array`` and ``per_joint`` raise a PlanningError by default; a caller outside
+planning passes its own ``error`` class (the gantry model its GantryParameterError), and
+``finite=False`` where an infinity means something (an open position limit).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .errors import PlanningError
+from .errors import InputError, PlanningError
 
 # Interpolation and planning work in the caller's units: they take powers of durations up
 # to the sixth and squares of positions, which must stay within float64 (about 1e-308 to
@@ -28,30 +33,32 @@ def brief(value, width: int = 40) -> str:
         else text[:width - 1] + "…"
 
 
-def as_float_array(value, field: str) -> np.ndarray:
-    """``value`` as a float array, or a PlanningError saying why it is not numeric."""
+def as_float_array(value, field: str, error: type[InputError] = PlanningError,
+                   finite: bool = True) -> np.ndarray:
+    """``value`` as a float array, or ``error`` saying why it is not numeric (or finite)."""
     try:
         given = np.asarray(value)
         # numpy would read '1.5' as a number, and drop an imaginary part with a mere warning
         array = None if given.dtype.kind in "USVc" else given.astype(float)
     except OverflowError:
         # a Python int beyond the largest float
-        raise PlanningError(f"{field}: must be finite, got an integer beyond "
-                            f"±{np.finfo(float).max:.3g}") from None
+        raise error(f"{field}: must be finite, got an integer beyond "
+                    f"±{np.finfo(float).max:.3g}") from None
     except (TypeError, ValueError):
         array = None
     if array is None:
-        raise PlanningError(f"{field}: must be numbers in a rectangular array")
-    if not np.all(np.isfinite(array)):
-        raise PlanningError(f"{field}: must be finite (found NaN or inf)")
+        raise error(f"{field}: must be numbers in a rectangular array")
+    if finite and not np.all(np.isfinite(array)):
+        raise error(f"{field}: must be finite (found NaN or inf)")
     return array
 
 
-def _within_magnitude(array: np.ndarray, field: str) -> np.ndarray:
+def _within_magnitude(array: np.ndarray, field: str,
+                      error: type[InputError] = PlanningError) -> np.ndarray:
     largest = np.abs(array).max(initial=0.0)
     if largest > MAX_MAGNITUDE:
-        raise PlanningError(f"{field}: at most {MAX_MAGNITUDE:g} in magnitude can be "
-                            f"computed with in floating point, got {largest:.3g}")
+        raise error(f"{field}: at most {MAX_MAGNITUDE:g} in magnitude can be computed with "
+                    f"in floating point, got {largest:.3g}")
     return array
 
 
@@ -82,13 +89,17 @@ def as_durations(durations, num_segments: int, field: str = "durations") -> np.n
     return array
 
 
-def per_joint(value, num_joints: int, field: str) -> np.ndarray:
-    """A scalar broadcast to every joint, or one value per joint, as a (J,) array."""
-    array = _within_magnitude(as_float_array(value, field), field)
+def per_joint(value, num_joints: int, field: str, error: type[InputError] = PlanningError,
+              finite: bool = True) -> np.ndarray:
+    """A scalar broadcast to every joint, or one value per joint, as a (J,) array; a finite
+    quantity (a limit, a boundary state) also within MAX_MAGNITUDE."""
+    array = as_float_array(value, field, error, finite)
+    if finite:
+        _within_magnitude(array, field, error)
     if array.ndim == 0:
         return np.full(num_joints, float(array))
     if array.shape != (num_joints,):
-        raise PlanningError(
+        raise error(
             f"{field}: need one value or {num_joints} (one per joint), got {array.size}")
     return array
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..runtime.case_file import Case
-from ..runtime.closed_loop import CaseSetup, ClosedLoopRun, simulate_case
-from ..runtime.execution_metrics import ExecutionMetrics, execution_metrics
+from ..cases.case_file import Case
 from ..runtime.outcome import Outcome
+from .case_simulation import CaseSetup, simulate_case
+from .closed_loop import ClosedLoopRun
+from .execution_metrics import ExecutionMetrics, execution_metrics
 
 
 @dataclass(frozen=True)

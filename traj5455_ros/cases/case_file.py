@@ -35,14 +35,16 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from traj5455_ros.common.joints import joint_names_problem
 from traj5455_ros.core import METHODS, BoundaryState, Limits
+from traj5455_ros.core.errors import InputError
 from traj5455_ros.core.inputs import brief
+from traj5455_ros.core.limits import QUANTITIES
 from traj5455_ros.core.repetitive import MAX_REPETITIONS
 
 CASE_KEYS = ("name", "units", "method", "joint_names", "positions", "limits", "start", "end")
 REPETITIVE_KEYS = ("name", "units", "method", "joint_names", "speed_up", "cycle", "slow_down",
                    "repetitions", "limits")
-QUANTITIES = ("velocity", "acceleration", "jerk")
 MIN_POINTS = {"positions": 2, "speed_up": 2, "cycle": 3, "slow_down": 2}
 # A case of 100 000 via points of 6 joints is about 8 MiB of YAML; anything larger is
 # not a case file (reading /dev/zero must end).
@@ -51,7 +53,7 @@ MAX_FILE_BYTES = 16 * 2**20
 MAX_DEPTH = 100
 
 
-class CaseFileError(ValueError):
+class CaseFileError(InputError):
     """A case file that cannot be used; ``field`` is the offending key path ('' for the file)."""
 
     def __init__(self, source: str, field: str, problem: str):
@@ -116,7 +118,7 @@ class BoundedLoader(yaml.SafeLoader):
 BoundedLoader.add_constructor("tag:yaml.org,2002:int", BoundedLoader.construct_yaml_int)
 
 
-class YamlFileError(ValueError):
+class YamlFileError(InputError):
     """A file that is not readable YAML text; the message says where and what."""
 
 
@@ -313,8 +315,8 @@ class _Checker:
 
     def joint_names(self, document: dict) -> tuple[str, ...]:
         names = self.required(document, "joint_names")
-        if not isinstance(names, list) or not names:
-            self.fail("joint_names", f"must be a non-empty list of names, got {_describe(names)}")
+        if not isinstance(names, list):
+            self.fail("joint_names", f"must be a list of names, got {_describe(names)}")
         for index, name in enumerate(names):
             if not isinstance(name, str):
                 self.fail(f"joint_names[{index}]",
@@ -322,11 +324,9 @@ class _Checker:
                           "(e.g. 'y'), since YAML reads some unquoted words and numbers "
                           "as booleans or numbers")
             self.text(name, f"joint_names[{index}]")
-            if not name.strip():
-                self.fail(f"joint_names[{index}]", "must not be empty")
-        duplicates = sorted({name for name in names if names.count(name) > 1})
-        if duplicates:
-            self.fail("joint_names", f"names must be unique; repeated: {', '.join(duplicates)}")
+        problem = joint_names_problem(names)
+        if problem:
+            self.fail(f"joint_names{problem[0]}", problem[1])
         return tuple(names)
 
     def points(self, document: dict, field: str, num_joints: int) -> np.ndarray:

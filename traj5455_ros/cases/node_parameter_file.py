@@ -10,12 +10,13 @@ from __future__ import annotations
 
 from .case_file import YamlFileError, read_yaml
 
+from ..core.errors import InputError
 __all__ = ["NodeParameterFileError", "load_node_parameters"]
 
 _WILDCARDS = ("/**", "**")
 
 
-class NodeParameterFileError(ValueError):
+class NodeParameterFileError(InputError):
     """A parameter file that cannot be read; the message names the file and the problem."""
 
 
