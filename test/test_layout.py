@@ -44,7 +44,7 @@ ALLOWED = {
     "share": set(),
 }
 SIMULATION_MODEL = {"gantry_model", "gantry_parameters", "gantry_command", "step_clock"}
-SIMULATION_HARNESS = {"closed_loop", "execution_metrics", "case_simulation"}
+SIMULATION_HARNESS = {"closed_loop", "execution_metrics", "case_simulation", "method_comparison"}
 HARNESS_ALLOWED = ALLOWED["simulation"] | {"runtime", "cases"}
 
 ROS_PACKAGES = {"rclpy", "rcl", "rmw", "launch", "launch_ros", "launch_testing",
