@@ -17,12 +17,16 @@ traj5455_planner:
     jerk_weight: 1.0
     energy_weight: 1.0
     publish_rate: 100.0             # Hz
-    window_size: 1                  # points per ~/joint_trajectory message
+    window_size: 10                 # points per ~/joint_trajectory message (0.1 s ahead at 100 Hz)
     feedback_topic: 'joint_states'
     start_tolerance: 0.001          # m
     max_tracking_error: 0.05        # m
     feedback_timeout: 0.5           # s
     worker: 'process'               # process or thread
+    max_via_points: 1000            # bounds of a request: rejected, with the bound, beyond them
+    max_duration: 600.0             # s
+    max_planned_trajectory_points: 100000
+    max_compute_time: 10.0          # s, then the plan is abandoned
     # row-major N x J, joint_names order: pick, lift, leave, travel, travel, approach,
     # above the place position, place
     via_points: [0.00, 0.00, 0.00,

@@ -261,7 +261,7 @@ def test_newest_request_wins_while_one_is_being_planned():
     b = simulation.submit(PATH[::-1])       # waits
     c = simulation.submit(DETOUR)           # replaces b, which never gets planned
     assert simulation.outcomes(b) == [Outcome.SUPERSEDED]
-    assert "waited" in simulation.event(b, Outcome.SUPERSEDED).reason
+    assert "before it was planned" in simulation.event(b, Outcome.SUPERSEDED).reason
     simulation.executor.run()               # a's plan arrives, but c is newer
     simulation.tick()
     assert simulation.outcomes(a) == [Outcome.PLANNED, Outcome.SUPERSEDED]

@@ -42,16 +42,22 @@ def expected(trajectory, times, start=START):
 @given(st.lists(st.floats(0.0, 0.03), min_size=5, max_size=80), st.integers(1, 4))
 def test_setpoints_are_the_plan_at_stamp_plus_time_from_start_for_any_tick_times(
         trajectory, gaps, window):
-    # jittered ticks (late by up to three periods): each message is still exact
+    # jittered ticks (late by up to three periods): each message is still exact, on the
+    # grid, and where two windows overlap they hold the same samples
     schedule = StreamSchedule(JOINTS, PERIOD, window)
     timeline = timeline_with(trajectory)
+    sent = {}       # grid index -> positions sent for it
     for now in START + np.cumsum(gaps):
         message = schedule.setpoints(timeline, now)
         if message is None:
             break
-        assert message.stamp == now
+        assert message.stamp <= now < message.stamp + PERIOD
+        assert message.stamp / PERIOD == pytest.approx(round(message.stamp / PERIOD), abs=1e-9)
         assert np.allclose(message.time_from_start, PERIOD * np.arange(1, window + 1))
-        values = expected(trajectory, now + message.time_from_start)
+        for offset, positions in zip(message.time_from_start, message.positions):
+            index = round((message.stamp + offset) / PERIOD)
+            assert np.array_equal(sent.setdefault(index, positions), positions)
+        values = expected(trajectory, message.stamp + message.time_from_start)
         for got, want in zip((message.positions, message.velocities, message.accelerations),
                              values):
             assert np.allclose(got, want, rtol=0, atol=1e-12)
@@ -65,7 +71,7 @@ def test_one_final_message_at_rest_then_silence_until_the_next_motion(trajectory
     messages = [(now, schedule.setpoints(timeline, now)) for now in ticks]
     published = [(now, m) for now, m in messages if m is not None]
     final_now, final = published[-1]
-    assert final_now + PERIOD >= end > published[-2][0] + PERIOD
+    assert final_now + PERIOD >= end - 1e-12 and end > published[-2][0] + PERIOD
     assert np.allclose(final.positions, trajectory.evaluate(trajectory.duration), atol=1e-12)
     assert np.all(final.velocities == 0) and np.all(final.accelerations == 0)
     assert all(m is None for now, m in messages if now > final_now)
@@ -88,12 +94,13 @@ def test_nothing_is_streamed_before_anything_was_planned():
     assert StreamSchedule(JOINTS, PERIOD, 1).setpoints(Timeline(2), 0.0) is None
 
 
-def test_committed_time_is_the_latest_first_point(trajectory):
+def test_committed_time_is_the_latest_point_sent(trajectory):
+    # a consumer may run a whole window when the next message is late
     schedule = StreamSchedule(JOINTS, PERIOD, 3)
     timeline = timeline_with(trajectory)
     schedule.setpoints(timeline, START + 0.5)
     schedule.setpoints(timeline, START + 0.2)     # an out-of-order tick does not go back
-    assert schedule.committed_time == pytest.approx(START + 0.5 + PERIOD)
+    assert schedule.committed_time == pytest.approx(START + 0.5 + 3 * PERIOD)
 
 
 def test_whole_plan_sampling_covers_start_to_exact_end(trajectory):

@@ -41,9 +41,9 @@ def test_a_waiting_request_is_replaced_and_jobs_are_built_when_they_start():
     def build(name):
         return lambda now: built.append((name, now)) or name
 
-    assert worker.submit(1, build("a"), now=0.0) is None
-    assert worker.submit(2, build("b"), now=1.0) is None
-    assert worker.submit(3, build("c"), now=2.0) == 2        # b never started
+    assert worker.submit(1, build("a"), now=0.0) == []
+    assert worker.submit(2, build("b"), now=1.0) == []       # a, running, cannot be stopped
+    assert worker.submit(3, build("c"), now=2.0) == [2]      # b never started
     assert built == [("a", 0.0)] and worker.busy
     executors[0].release()
     (finished,) = worker.poll(now=3.0)

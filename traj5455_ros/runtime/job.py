@@ -11,6 +11,10 @@ separate process. It returns the motion as trajectories to run one after another
   while a stop and a rest-to-rest plan always exist;
 * after it, when the request ends moving (an end state): a stop, so the stream always
   ends at rest even if no further request arrives.
+
+The worker also samples the motion for ~/planned_trajectory (``JobResult.samples``), so
+that the node's threads never spend time proportional to a plan's length; the plan's
+duration is checked against the bounds (``bounds.py``) first, so the samples fit.
 """
 
 from __future__ import annotations
@@ -26,8 +30,10 @@ from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
 from ..core.optimization import FEASIBILITY_TOLERANCE, plan_min_time, single_blas_thread
 from ..core.trajectory import Trajectory
+from .bounds import PlanBounds
 from .stop import plan_stop
-from .timeline import MOTION, STOP
+from .stream import Setpoints, sample_segments
+from .timeline import MOTION, STOP, Segment
 
 DIRECT = "direct"
 VIA_STOP = "via stop"
@@ -41,7 +47,8 @@ class PlanningJob:
     timing or None for minimum time; ``limits`` (3, J); ``start_time`` the clock time the
     motion begins; ``may_stop_first``: a spliced minimum-time request may go via a stop;
     ``initial_durations`` (N-1,): a timing for minimum-time planning to start from as
-    well (the running plan's remaining one), or None.
+    well (the running plan's remaining one), or None. ``bounds``: what the plan may cost,
+    and the sampling period of ``JobResult.samples``.
     """
 
     request_id: int
@@ -55,6 +62,7 @@ class PlanningJob:
     limits: np.ndarray
     method: str
     cost: str
+    bounds: PlanBounds
     cost_options: dict = field(default_factory=dict)
     may_stop_first: bool = False
     attempt: int = 0
@@ -81,10 +89,14 @@ class PlannedMotion:
 
 @dataclass(frozen=True)
 class JobResult:
+    """``samples``: the motion every ``bounds.sample_period`` from its start (stamp 0) and
+    its exact end, as ``stream.sample_segments`` makes them."""
+
     job: PlanningJob
     motion: PlannedMotion | None
     error: str | None
     compute_seconds: float
+    samples: Setpoints | None = None
 
 
 def run_job(job: PlanningJob) -> JobResult:
@@ -93,9 +105,30 @@ def run_job(job: PlanningJob) -> JobResult:
     try:
         with single_blas_thread():
             motion = _plan_motion(job)
+        job.bounds.check_duration(motion.duration, "points", "the plan takes")
+        samples = sample_motion(motion, job.joint_names, job.bounds.sample_period)
     except PlanningError as error:
         return JobResult(job, None, str(error), time.perf_counter() - clock)
-    return JobResult(job, motion, None, time.perf_counter() - clock)
+    except MemoryError:
+        return JobResult(job, None, f"points: planning {len(job.positions)} via points ran "
+                         f"out of memory; send fewer (max_via_points "
+                         f"{job.bounds.max_via_points})", time.perf_counter() - clock)
+    return JobResult(job, motion, None, time.perf_counter() - clock, samples)
+
+
+def motion_segments(motion: PlannedMotion, start_time: float,
+                    request_id: int | None) -> list[Segment]:
+    """The motion's pieces placed one after another from clock ``start_time``."""
+    segments, t = [], start_time
+    for kind, trajectory in motion.pieces:
+        segments.append(Segment(trajectory, t, request_id, kind))
+        t += trajectory.duration
+    return segments
+
+
+def sample_motion(motion: PlannedMotion, joint_names, period: float) -> Setpoints:
+    """The motion sampled every ``period`` from its start (stamp 0), its end included."""
+    return sample_segments(motion_segments(motion, 0.0, None), joint_names, period)
 
 
 def _user_timing(job: PlanningJob) -> Trajectory:

@@ -139,8 +139,10 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("publish_rate", "double", 100.0,
                   "Rate of ~/joint_trajectory while a motion runs, and sampling rate of "
                   "~/planned_trajectory (Hz)", minimum=1.0, maximum=1000.0, read_only=True),
-    ParameterSpec("window_size", "integer", 1,
-                  "Points per ~/joint_trajectory message, sampled 1/publish_rate apart",
+    ParameterSpec("window_size", "integer", 10,
+                  "Points per ~/joint_trajectory message, on the grid of 1/publish_rate "
+                  "steps: a late message still leaves points ahead (10 at 100 Hz outlast "
+                  "the ~20 ms p99 tick lateness measured during planning on 2 cores)",
                   minimum=1, maximum=1000),
     ParameterSpec("feedback_topic", "string", "joint_states",
                   "sensor_msgs/JointState topic with the measured positions",
@@ -158,7 +160,24 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
                   minimum=1e-3, maximum=3600.0),
     ParameterSpec("worker", "string", "process",
                   "Where plans are computed: a separate process keeps the stream's timing "
-                  "(the GIL), a thread starts faster", choices=WORKERS, read_only=True),
+                  "(the GIL), and a cancel, a newer request or max_compute_time terminates "
+                  "a running plan there (a warm spare process takes over at once); in a "
+                  "thread a running plan cannot be stopped and finishes, unused, first",
+                  choices=WORKERS, read_only=True),
+    ParameterSpec("max_via_points", "integer", 1000,
+                  "Requests with more via points are rejected on arrival", minimum=2,
+                  maximum=1000000),
+    ParameterSpec("max_duration", "double", 600.0,
+                  "Motions longer than this are rejected: on arrival when the via points "
+                  "at max_velocity or the given time_from_start already take longer, "
+                  "else when planned (s)", minimum=1e-3, maximum=1e7),
+    ParameterSpec("max_planned_trajectory_points", "integer", 100000,
+                  "Plans whose ~/planned_trajectory (sampled at publish_rate) would hold "
+                  "more points are rejected, on arrival when a lower bound of the "
+                  "duration already says so", minimum=2, maximum=10000000),
+    ParameterSpec("max_compute_time", "double", 10.0,
+                  "A plan still computing after this long is abandoned and its request "
+                  "rejected (s)", minimum=1e-3, maximum=3600.0),
     ParameterSpec("via_points", "double[]", [],
                   "Via points for the ~/plan service, row-major N x J in joint_names order "
                   "(empty: ~/plan has nothing to plan)", minimum=-1e9, maximum=1e9),
@@ -208,6 +227,10 @@ class PlannerParameters:
     max_tracking_error: float
     feedback_timeout: float
     worker: str
+    max_via_points: int
+    max_duration: float
+    max_planned_trajectory_points: int
+    max_compute_time: float
     via_points: tuple[float, ...]
 
     @classmethod

@@ -10,6 +10,12 @@ Data flows one way: request → validation (request.py) → start state and job
 Every method of ``core.methods.METHODS`` plans from rest; a request arriving during a
 motion needs a method that imposes the start jerk (``parameters.SPLICE_METHODS``) and is
 rejected otherwise, with a reason naming ``method``.
+
+Nothing under the lock takes time proportional to a request or a plan: requests are
+checked against the bounds (``bounds.py``) before anything is built, plans are computed
+and sampled in the worker, and a running plan is stopped (a process worker is killed and
+replaced by a warm spare) on a cancel, a newer request or ``max_compute_time``. So
+requests are rejected or queued at once and ``tick`` keeps its rate whatever is planned.
 All public methods take one lock: node callbacks may run on several executor threads.
 """
 
@@ -22,15 +28,16 @@ from functools import partial
 
 import numpy as np
 
-from ..core.errors import PlanningError
-from .job import VIA_STOP
+from ..core.errors import InfeasibleError, PlanningError
+from .bounds import PlanBounds
+from .job import VIA_STOP, motion_segments
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
 from .parameters import SPLICE_METHODS, PlannerParameters
 from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
                      planning_job, start_state)
-from .stop import first_stop
-from .stream import Setpoints, StreamSchedule, sample_segments
+from .stop import first_stop, hold, plan_stop
+from .stream import Setpoints, StreamSchedule, grid_time_at_or_after, plan_message
 from .supervision import Supervisor
 from .timeline import STOP, Segment, Timeline
 from .worker import Finished, PlanningWorker, make_executor
@@ -75,6 +82,7 @@ class Planner:
         self._parameters = parameters
         self._clock_offset = clock_offset
         self._worker = worker or PlanningWorker(partial(make_executor, parameters.worker))
+        self._worker.max_compute_time = parameters.max_compute_time
         self._lock = threading.RLock()
         self._planning_ended = threading.Condition(self._lock)
         self._timeline = Timeline(parameters.num_joints)
@@ -82,7 +90,8 @@ class Planner:
                                       parameters.window_size)
         self._supervisor = Supervisor(parameters.joint_names, parameters.feedback_timeout,
                                       parameters.max_tracking_error)
-        self._lead = SpliceLead(parameters.period)
+        self._lead = SpliceLead(parameters.period, parameters.window_size)
+        self._measured_velocity: np.ndarray | None = None   # (J,) from the last two
         self._log = OutcomeLog()
         self._requests: dict[int, Request] = {}     # being planned (kept for a replan)
         self._taken_over: dict[int, int] = {}       # request cut by a splice -> its successor
@@ -104,8 +113,7 @@ class Planner:
         with self._lock:
             request_id = self._receive()
             try:
-                request = validate_request(data, self._parameters.joint_names,
-                                           self._parameters.limit_table)
+                request = self._validate(data)
             except PlanningError as error:
                 self._record(request_id, Outcome.REJECTED, str(error), now)
                 return request_id
@@ -127,12 +135,19 @@ class Planner:
     def cancel(self, now: float) -> str:
         """Stop smoothly (jerk-continuous, within the limits); returns what happens."""
         with self._lock:
-            for request_id in self._worker.discard():
+            discarded = self._worker.discard()
+            for request_id in discarded:
                 self._requests.pop(request_id, None)
                 self._record(request_id, Outcome.CANCELLED, "cancelled before it was planned",
                              now)
             if not self._timeline.is_moving(now):
-                return "nothing was moving"
+                if not discarded:
+                    return "nothing was moving"
+                ids = ", ".join(map(str, discarded))
+                stopped = ("its planning stopped" if self._worker.stops_running_jobs
+                           else "its planning finishes unused")
+                return f"cancelled request {ids} before it was planned ({stopped}); " \
+                       f"nothing was moving"
             _, at_rest = self._stop(now)
             for request_id in self._log.open_ids():
                 self._record(request_id, Outcome.CANCELLED,
@@ -147,7 +162,11 @@ class Planner:
             tracked = segment is not None and segment.request_id is not None \
                 and self._log.is_open(segment.request_id)
             commanded = segment.state(now)[0] if tracked else None
+            before, age = self._supervisor.measured(now), self._supervisor.age(now)
             self._supervisor.record(names, positions, now, commanded)
+            # the measured velocity, for a stop that starts where the robot is
+            self._measured_velocity = None if before is None or not age else \
+                (self._supervisor.measured(now) - before) / age
 
     def update_parameters(self, parameters: PlannerParameters) -> None:
         """New values for later requests (joint_names and publish_rate are fixed)."""
@@ -157,6 +176,8 @@ class Planner:
                 raise PlanningError("joint_names, publish_rate: fixed after start-up")
             self._parameters = parameters
             self._stream.window_size = parameters.window_size
+            self._lead.window_size = parameters.window_size
+            self._worker.max_compute_time = parameters.max_compute_time
             self._supervisor.feedback_timeout = parameters.feedback_timeout
             self._supervisor.max_tracking_error = parameters.max_tracking_error
 
@@ -226,8 +247,10 @@ class Planner:
             return Status(Level.OK if fresh else Level.WARN, state, values)
 
     def close(self) -> None:
-        """Stop the worker (a running job is waited for, waiting ones dropped)."""
-        self._worker.close()
+        """Stop the worker at once: a running plan is killed (process worker) or left to
+        its daemon thread; waiting ones are dropped. Returns within about a second."""
+        with self._lock:
+            self._worker.close()
 
     # ---- internals --------------------------------------------------------------------
 
@@ -250,21 +273,38 @@ class Planner:
                 self._ended.popitem(last=False)
             self._planning_ended.notify_all()
 
+    def _validate(self, data: RequestData) -> Request:
+        """The request checked field by field and against the bounds, or PlanningError."""
+        bounds = PlanBounds.of(self._parameters)
+        bounds.check_point_count(len(data.points))
+        request = validate_request(data, self._parameters.joint_names,
+                                   self._parameters.limit_table)
+        if request.times is not None:
+            bounds.check_duration(float(request.times[-1]),
+                                  f"points[{request.num_points - 1}].time_from_start",
+                                  "the given timing takes")
+        else:
+            bounds.check_positions(request.positions, self._parameters.limit_table[0],
+                                   "points")
+        return request
+
     def _plan(self, request_id: int, request: Request, now: float, attempt: int) -> None:
         self._requests[request_id] = request
 
         def build(start_now: float):
+            period = self._parameters.period
+            lead = grid_time_at_or_after(start_now + self._lead.lead(attempt), period) \
+                - start_now
             start = start_state(self._timeline, self._supervisor.measured(start_now), request,
-                                start_now, self._lead.lead(attempt))
+                                start_now, lead)
             if start.source == RUNNING_PLAN:
                 _check_splice_method(self._parameters.method)
             return planning_job(request_id, request, start, self._parameters, attempt)
 
-        superseded = self._worker.submit(request_id, build, now)
-        if superseded is not None:
+        for superseded in self._worker.submit(request_id, build, now):
             self._requests.pop(superseded, None)
             self._record(superseded, Outcome.SUPERSEDED,
-                         f"request {request_id} arrived while it waited to be planned", now)
+                         f"request {request_id} arrived before it was planned", now)
 
     def _finish_planning(self, finished: Finished, now: float) -> None:
         request_id, result = finished.request_id, finished.result
@@ -295,22 +335,21 @@ class Planner:
         from_rest = job.start_source != RUNNING_PLAN or end is None or end <= job.start_time
         if from_rest:
             # nothing moves before it: start now rather than at the time planning began
-            start_time = max(job.start_time, now, end if end is not None else now)
+            start_time = grid_time_at_or_after(
+                max(job.start_time, now, end if end is not None else now),
+                self._parameters.period)
         elif job.start_time < self._stream.committed_time:
             self._replan_late(request_id, request, result.compute_seconds, job, now)
             return
         else:
             start_time = job.start_time
-        segments, t = [], start_time
-        for kind, trajectory in motion.pieces:
-            segments.append(Segment(trajectory, t, request_id, kind))
-            t += trajectory.duration
+        segments = motion_segments(motion, start_time, request_id)
         for cut in self._timeline.splice(start_time, segments):
             self._taken_over[cut] = request_id
         values["start_time"] = self._label(start_time)
         self._record(request_id, Outcome.PLANNED, reason, now, values, level)
-        self._plans.append(sample_segments(segments, self._parameters.joint_names,
-                                           self._parameters.period))
+        self._plans.append(plan_message(self._timeline, result.samples, start_time, now,
+                                        self._parameters.period))
         self._settle(now)
 
     def _planned_reason(self, source: str, splice: str) -> tuple[str, Level]:
@@ -364,13 +403,32 @@ class Planner:
         self._supervisor.clear_tracking()
         return stop_time, self._timeline.end_time
 
+    def _stop_where_measured(self, now: float) -> float:
+        """Splice, at ``now``, a stop from the measured state (the robot does not follow
+        the plan, so a stop from the plan's state would command a jump); returns when at
+        rest. The velocity is the last two measurements' difference, within the limits;
+        none known: hold the measured position."""
+        limits = self._parameters.limit_table
+        position = self._supervisor.measured(now)
+        velocity = np.zeros_like(position) if self._measured_velocity is None else \
+            np.clip(self._measured_velocity, -limits[0], limits[0])
+        position = position + velocity * self._supervisor.age(now)
+        state = np.vstack([position, velocity, np.zeros((2, len(position)))])
+        try:
+            stop = plan_stop(state, limits) or hold(position, self._parameters.period)
+        except InfeasibleError:     # not expected from a state with zero acceleration
+            stop = hold(position, self._parameters.period)
+        self._timeline.splice(now, [Segment(stop, now, None, STOP)])
+        self._supervisor.clear_tracking()
+        return self._timeline.end_time
+
     def _abort(self, reason: str, now: float) -> None:
         segment = self._timeline.segment_at(now)
         executing = None if segment is None else segment.request_id
         for request_id in self._worker.discard():
             self._requests.pop(request_id, None)
             self._record(request_id, Outcome.CANCELLED, f"motion aborted: {reason}", now)
-        _, at_rest = self._stop(now)
+        at_rest = self._stop_where_measured(now)
         for request_id in self._log.open_ids():
             outcome = Outcome.ABORTED if request_id == executing else Outcome.CANCELLED
             self._record(request_id, outcome,

@@ -3,9 +3,11 @@
 During a motion, a request is planned from the running plan's state at the splice time
 — position, velocity, acceleration and jerk, all imposed (5455, 545, 5555 and bspl5j
 impose all three derivatives at the start) — so the commanded setpoints stay C3 across
-the switch. The splice time lies a lead ahead of now that covers the planning latency:
+the switch. The splice time is the first time of the stream's grid (``stream.py``) a
+lead ahead of now that covers the planning latency and the stream window already sent:
 
     lead = max(2 periods, 2 × the longest of the last 8 compute times + 1 period)
+           + (window_size - 1) periods
 
 (50 ms assumed before the first plan), doubled on each retry. A plan that arrives after
 its splice time — the stream already committed setpoints past it — is planned again
@@ -32,6 +34,7 @@ import numpy as np
 
 from ..core.boundary import BoundaryState
 from ..core.errors import PlanningError
+from .bounds import PlanBounds
 from .job import PlanningJob
 from .parameters import PlannerParameters
 from .request import Request
@@ -68,8 +71,9 @@ class StartState:
 class SpliceLead:
     """How far ahead of now to splice, from the compute times measured so far."""
 
-    def __init__(self, period: float):
+    def __init__(self, period: float, window_size: int = 1):
         self.period = period
+        self.window_size = window_size
         self.recent: deque[float] = deque(maxlen=_RECENT)
 
     def record(self, compute_seconds: float) -> None:
@@ -78,7 +82,7 @@ class SpliceLead:
     def lead(self, attempt: int = 0) -> float:
         compute = max(self.recent) if self.recent else _ASSUMED_COMPUTE
         base = max(_LEAD_PERIODS * self.period, _LEAD_SAFETY * compute + self.period)
-        return base * 2 ** attempt
+        return (base + (self.window_size - 1) * self.period) * 2 ** attempt
 
 
 def start_state(timeline: Timeline, measured: np.ndarray | None, request: Request,
@@ -146,13 +150,16 @@ def planning_job(request_id: int, request: Request, start: StartState,
     limits (the core ignores a timing that does not).
     """
     positions, durations = join(request, start, parameters.start_tolerance)
+    bounds = PlanBounds.of(parameters)
+    if durations is None:
+        bounds.check_positions(positions, parameters.limit_table[0], "points")
     remaining = start.remaining_durations
     fits = durations is None and remaining is not None and len(remaining) == len(positions) - 1
     return PlanningJob(
         request_id=request_id, joint_names=parameters.joint_names, positions=positions,
         durations=durations, start=BoundaryState(*start.state[1:]), end=request.end,
         start_time=start.time, start_source=start.source, limits=parameters.limit_table,
-        method=parameters.method, cost=parameters.cost,
+        method=parameters.method, cost=parameters.cost, bounds=bounds,
         cost_options=parameters.cost_options,
         may_stop_first=start.source == RUNNING_PLAN and durations is None, attempt=attempt,
         initial_durations=remaining if fits else None)

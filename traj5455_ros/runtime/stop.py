@@ -63,6 +63,11 @@ def smoothest_stop(state: np.ndarray, duration: float) -> Trajectory:
                        STOP_METHOD, start=start)
 
 
+def hold(position: np.ndarray, duration: float) -> Trajectory:
+    """Rest at ``position`` (J,) for ``duration`` s: the stop of a robot already at rest."""
+    return interpolate(np.stack([position, position]), [duration], STOP_METHOD)
+
+
 def _time_scale(state: np.ndarray, limits: np.ndarray) -> float:
     """A rough time to bring the state to rest: speed off at the acceleration and jerk
     limits, plus removing the acceleration at the jerk limit (slowest joint)."""

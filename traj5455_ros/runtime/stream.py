@@ -1,20 +1,32 @@
-"""The fixed-rate stream: which setpoints to publish at clock time t.
+"""The fixed-rate stream: which setpoints to publish at clock time t, on one time grid.
 
-Every setpoint is computed from the timeline at the clock time it is for, never by
-adding periods to a previous one, so a late tick costs latency, not accuracy (a plain
-rclpy timer has a p99 period error of ~16 ms here; ros-notes.md).
+Every setpoint is the timeline at a time of the grid k·dt (dt = 1/publish_rate, k an
+integer, clock time 0 the runtime's epoch), computed from the timeline itself, never by
+adding periods to a previous one: a late tick costs latency, not accuracy (a plain rclpy
+timer has a p99 period error of ~16 ms here, ~20 ms while a plan is computed;
+ros-notes.md). Splice times and plan starts lie on the same grid.
 
-A message stamped ``now`` carries ``window_size`` points; point k is the commanded
-state at ``now + (k+1)·dt`` with ``time_from_start = (k+1)·dt`` — the meaning a
-trajectory_msgs/JointTrajectory has (a point is due at stamp + time_from_start), which
-is what ros2_control's joint_trajectory_controller executes. While a motion runs one
-message goes out per tick; the first message whose points all lie at or after the end
-of the motion is the final one (at rest), then the stream is silent until the next
-motion.
+A message for clock time ``now`` is stamped with the grid time g at or before ``now``
+and carries ``window_size`` points: point k is the commanded state at g + (k+1)·dt with
+``time_from_start = (k+1)·dt`` — the meaning a trajectory_msgs/JointTrajectory has (a
+point is due at stamp + time_from_start), which is what ros2_control's
+joint_trajectory_controller executes. Consecutive messages therefore hold the same
+samples of the same plan where their windows overlap, and a window of W points still
+has points ahead when the next message is up to (W-1)·dt late. While a motion runs one
+message goes out per tick; the first message whose points all lie at or after the end of
+the motion is the final one (at rest), then the stream is silent until the next motion.
+
+The plan message (~/planned_trajectory, ``plan_message``) starts at the grid time at or
+before the moment it is made and holds what the timeline commands from there: on a
+splice, the running plan's samples up to the splice time, then the new plan's. A
+consumer that replaces its trajectory when the message arrives (joint_trajectory_
+controller does) thus goes on with the same motion; stamped at the splice time instead,
+the message would leave it to interpolate on its own from arrival to the splice.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -39,6 +51,21 @@ class Setpoints:
     accelerations: np.ndarray
 
 
+# a clock reading within this many periods below a grid time counts as on it: k·dt
+# computed back from a sum of floats must not land a whole period early
+_GRID_SLACK = 1e-6
+
+
+def grid_index(t: float, period: float) -> int:
+    """k of the grid time k·period at or before clock time t."""
+    return math.floor(t / period + _GRID_SLACK)
+
+
+def grid_time_at_or_after(t: float, period: float) -> float:
+    """The first grid time at or after clock time t."""
+    return math.ceil(t / period - _GRID_SLACK) * period
+
+
 class StreamSchedule:
     """Decides, tick by tick, the message (if any) to publish at clock time ``now``."""
 
@@ -47,19 +74,22 @@ class StreamSchedule:
         self.period = period
         self.window_size = window_size
         self._final_sent_for: int | None = None    # timeline version whose rest went out
-        self.committed_time = -np.inf   # latest clock time a published first point is for
+        # latest clock time a published point is for: a consumer may execute every point
+        # of a window when the next message is late, so nothing sent may be replaced
+        self.committed_time = -np.inf
 
     def setpoints(self, timeline: Timeline, now: float) -> Setpoints | None:
         end = timeline.end_time
         if end is None or self._final_sent_for == timeline.version:
             return None
-        offsets = self.period * np.arange(1, self.window_size + 1)
-        times = now + offsets
+        index = grid_index(now, self.period)
+        steps = np.arange(1, self.window_size + 1)
+        times = (index + steps) * self.period
         if times[0] >= end:
             self._final_sent_for = timeline.version
         values = timeline.states(times)
-        self.committed_time = max(self.committed_time, float(times[0]))
-        return Setpoints(now, self.joint_names, offsets, *values)
+        self.committed_time = max(self.committed_time, float(times[-1]))
+        return Setpoints(index * self.period, self.joint_names, steps * self.period, *values)
 
 
 def sample_segments(segments: Sequence[Segment], joint_names: Sequence[str],
@@ -77,3 +107,22 @@ def sample_segments(segments: Sequence[Segment], joint_names: Sequence[str],
     plan = Timeline(len(joint_names))
     plan.segments = list(segments)
     return Setpoints(start, tuple(joint_names), offsets, *plan.states(start + offsets))
+
+
+def plan_message(timeline: Timeline, samples: Setpoints, start_time: float, now: float,
+                 period: float) -> Setpoints:
+    """The ~/planned_trajectory message of a plan (``samples``, stamped 0) that runs from
+    grid time ``start_time`` on the (already spliced) ``timeline``: the timeline's grid
+    samples from the grid time at or before ``now`` up to ``start_time``, then the plan's.
+    """
+    first = grid_index(now, period)
+    count = max(round(start_time / period) - first, 0)
+    stamp = min(first * period, start_time)
+    lead_in = (first + np.arange(count)) * period
+    before = timeline.states(lead_in) if count else np.zeros((3, 0, len(samples.joint_names)))
+    return Setpoints(stamp, samples.joint_names,
+                     np.concatenate([lead_in - stamp, start_time - stamp
+                                     + samples.time_from_start]),
+                     *(np.concatenate([part, plan]) for part, plan in zip(
+                         before, (samples.positions, samples.velocities,
+                                  samples.accelerations))))

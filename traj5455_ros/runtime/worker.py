@@ -1,34 +1,47 @@
 """Planning off the executor, one job at a time; the newest request wins.
 
-A job runs on a ``concurrent.futures`` executor with one worker. While it runs, newer
-requests wait in a single pending slot: a newer one replaces an older waiting one, which
-is superseded without being planned. The job of a waiting request is built only when it
-starts (``build(now)``), so its splice time and start state are taken then, not when
-it arrived. A running job cannot be interrupted (SLSQP has no hook); its result is marked
-``superseded`` when a newer request arrived meanwhile.
+A job runs on an executor with one worker. While it runs, newer requests wait in a
+single pending slot: a newer one replaces an older waiting one, which is superseded
+without being planned. The job of a waiting request is built only when it starts
+(``build(now)``), so its splice time and start state are taken then, not when it arrived.
+
+A running job is stopped — by a cancel, a newer request, or ``max_compute_time`` — where
+the executor can ``terminate``: the process executor kills its process (SLSQP has no
+hook to interrupt it, and a 5000-point plan runs for minutes) and a warm spare process,
+started beforehand, takes the next job at once while a new spare starts in the
+background. A thread cannot be killed: there the job runs to its end, its result
+dropped, and the next job waits for it.
 
 Thread or process: planning is mostly Python, which holds the GIL, so a thread worker
 delays the stream's timer; a process worker does not, at the cost of pickling the job
-and the result (see benchmarks/bench_stream_jitter.py for the measured periods).
+and the result (see benchmarks/bench_stream_jitter.py for the measured periods). Both
+executors run daemon threads, so a job still running never holds up the interpreter's
+exit.
 """
 
 from __future__ import annotations
 
+import math
 import multiprocessing
+import queue
 import signal
-from concurrent.futures import (BrokenExecutor, Executor, Future, ProcessPoolExecutor,
-                                ThreadPoolExecutor)
+import threading
+from collections import deque
+from concurrent.futures import BrokenExecutor, Executor, Future
 from dataclasses import dataclass
 from typing import Callable
 
 from ..core.errors import PlanningError
 from .job import JobResult, PlanningJob, run_job
 
+_JOIN_SECONDS = 1.0     # a killed process is reaped within this
+
 
 @dataclass(frozen=True)
 class Finished:
     """A request whose planning ended: ``result``, or ``error`` when its job could not
-    even be built; ``superseded``: a newer request arrived while it was planned."""
+    be built or was abandoned; ``superseded``: a newer request arrived while it was
+    planned."""
 
     request_id: int
     result: JobResult | None
@@ -36,41 +49,157 @@ class Finished:
     superseded: bool
 
 
-def _ignore_interrupts() -> None:
-    # Ctrl-C reaches the whole process group: the parent shuts the worker down, so the
-    # child must not die on its own with a KeyboardInterrupt traceback.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def _warm_up() -> None:
-    """Nothing: submitted once so the process starts (and imports numpy, scipy) now."""
+    """Nothing: submitted once so that the process starts (imports numpy, scipy) now."""
+
+
+def _serve(connection) -> None:
+    """The planner process: run each call received, send back (True, result) or
+    (False, exception), until the parent closes the pipe."""
+    # Ctrl-C reaches the whole process group: the parent ends this process, so it must
+    # not die on its own with a KeyboardInterrupt traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    while True:
+        try:
+            fn, args, kwargs = connection.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            reply = (True, fn(*args, **kwargs))
+        except Exception as error:      # noqa: BLE001 — reported to the parent as the job's
+            reply = (False, error)
+        try:
+            connection.send(reply)
+        except Exception as error:      # noqa: BLE001 — an unpicklable result or exception
+            connection.send((False, RuntimeError(f"{type(error).__name__}: {error}")))
+
+
+class ProcessExecutor(Executor):
+    """One spawned process (no fork of a threaded node) running calls in order;
+    ``terminate`` kills it at once. A reader thread resolves the futures."""
+
+    def __init__(self):
+        context = multiprocessing.get_context("spawn")
+        self._connection, child = context.Pipe()
+        self._process = context.Process(target=_serve, args=(child,),
+                                        name="traj5455-planner", daemon=True)
+        self._process.start()
+        child.close()
+        self._lock = threading.Lock()
+        self._futures: deque[Future] = deque()
+        self._ended = False
+        self._reader = threading.Thread(target=self._read, name="traj5455-planner-results",
+                                        daemon=True)
+        self._reader.start()
+        self.submit(_warm_up)
+
+    @property
+    def pid(self) -> int:
+        return self._process.pid
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        with self._lock:
+            if self._ended:
+                raise BrokenExecutor("planner process: ended")
+            future: Future = Future()
+            self._futures.append(future)
+            try:
+                self._connection.send((fn, args, kwargs))
+            except (OSError, ValueError) as error:
+                self._futures.pop()
+                raise BrokenExecutor(f"planner process: {error}") from None
+            return future
+
+    def _read(self) -> None:
+        while True:
+            try:
+                ok, value = self._connection.recv()
+            except (EOFError, OSError):
+                break
+            with self._lock:
+                future = self._futures.popleft()
+            if future.set_running_or_notify_cancel():
+                if ok:
+                    future.set_result(value)
+                else:
+                    future.set_exception(value)
+        with self._lock:
+            self._ended = True
+            futures, self._futures = list(self._futures), deque()
+        for future in futures:
+            if future.set_running_or_notify_cancel():
+                future.set_exception(BrokenExecutor("planner process: ended"))
+
+    def terminate(self) -> None:
+        """Kill the process now; its futures fail with BrokenExecutor (unless cancelled)."""
+        with self._lock:
+            self._ended = True
+        self._process.kill()
+        self._process.join(_JOIN_SECONDS)
+        self._reader.join(_JOIN_SECONDS)
+        self._connection.close()
+
+    def shutdown(self, wait=True, *, cancel_futures=False) -> None:
+        self.terminate()
+
+
+class ThreadExecutor(Executor):
+    """One daemon thread running calls in order (concurrent.futures' threads are joined
+    at exit, which would wait for a running plan)."""
+
+    def __init__(self):
+        self._calls: queue.SimpleQueue = queue.SimpleQueue()
+        threading.Thread(target=self._serve, name="traj5455-planner", daemon=True).start()
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        future: Future = Future()
+        self._calls.put((future, fn, args, kwargs))
+        return future
+
+    def _serve(self) -> None:
+        while (call := self._calls.get()) is not None:
+            future, fn, args, kwargs = call
+            if future.set_running_or_notify_cancel():
+                try:
+                    future.set_result(fn(*args, **kwargs))
+                except Exception as error:  # noqa: BLE001 — reported as the job's failure
+                    future.set_exception(error)
+
+    def shutdown(self, wait=True, *, cancel_futures=False) -> None:
+        self._calls.put(None)
 
 
 def make_executor(kind: str) -> Executor:
-    """A one-worker executor: "thread", or "process" (spawned: no fork of a threaded node)."""
+    """A one-worker executor: "thread", or "process"."""
     if kind == "thread":
-        return ThreadPoolExecutor(max_workers=1, thread_name_prefix="traj5455-planner")
+        return ThreadExecutor()
     if kind == "process":
-        executor = ProcessPoolExecutor(max_workers=1, initializer=_ignore_interrupts,
-                                       mp_context=multiprocessing.get_context("spawn"))
-        executor.submit(_warm_up)
-        return executor
+        return ProcessExecutor()
     raise ValueError(f"worker: {kind!r} is not one of thread, process")
+
+
+def _terminable(executor: Executor) -> bool:
+    return callable(getattr(executor, "terminate", None))
 
 
 class PlanningWorker:
     """Not thread-safe: the planner calls it under its own lock.
 
     ``executor_factory`` makes the one-worker executor, again if it breaks (a worker
-    process that died), so one lost process costs one request, not the node.
+    process that died), so one lost process costs one request, not the node. When its
+    executors can ``terminate``, a spare one is kept ready. ``max_compute_time``: a job
+    running longer (by the ``now`` of ``poll``) is abandoned.
     """
 
     def __init__(self, executor_factory: Callable[[], Executor],
-                 run: Callable[[PlanningJob], JobResult] = run_job):
+                 run: Callable[[PlanningJob], JobResult] = run_job,
+                 max_compute_time: float = math.inf):
         self._executor_factory = executor_factory
         self._executor = executor_factory()
+        self._spare = executor_factory() if _terminable(self._executor) else None
         self._run = run
-        self._running: tuple[int, Future] | None = None
+        self.max_compute_time = max_compute_time
+        self._running: tuple[int, Future, float] | None = None     # id, future, start
         self._pending: tuple[int, Callable[[float], PlanningJob]] | None = None
         self._newest = 0            # newest request id submitted
         self._ready: list[Finished] = []    # jobs that failed to build
@@ -79,15 +208,22 @@ class PlanningWorker:
     def busy(self) -> bool:
         return self._running is not None or self._pending is not None
 
+    @property
+    def stops_running_jobs(self) -> bool:
+        """True when a running job can be stopped (a process worker), not only dropped."""
+        return self._spare is not None
+
     def submit(self, request_id: int, build: Callable[[float], PlanningJob],
-               now: float) -> int | None:
-        """Plan the request whose job ``build(now)`` makes when it starts; returns the id
-        of a waiting request this one superseded, if any."""
+               now: float) -> list[int]:
+        """Plan the request whose job ``build(now)`` makes when it starts; returns the ids
+        it superseded: a waiting request, and a running one when it can be stopped."""
         self._newest = max(self._newest, request_id)
-        superseded = None
+        superseded = []
         if self._pending is not None:
-            superseded = self._pending[0]
+            superseded.append(self._pending[0])
         self._pending = (request_id, build)
+        if self._running is not None and self.stops_running_jobs:
+            superseded.append(self._stop_running())
         if self._running is None:
             self._start_pending(now)
         return superseded
@@ -96,15 +232,26 @@ class PlanningWorker:
         """Requests whose planning ended since the last poll; starts the waiting one."""
         finished = []
         if self._running is not None and self._running[1].done():
-            request_id, future = self._running
+            request_id, future, _ = self._running
             self._running = None
             try:
                 finished.append(Finished(request_id, future.result(), None,
+                                         request_id < self._newest))
+            except BrokenExecutor:
+                self._replace_executor()
+                finished.append(Finished(request_id, None, "planning failed: the planner "
+                                         "process died (out of memory?)",
                                          request_id < self._newest))
             except Exception as error:   # noqa: BLE001 — a crashed job must not stop the node
                 finished.append(Finished(request_id, None,
                                          f"planning failed: {type(error).__name__}: {error}",
                                          request_id < self._newest))
+        elif self._running is not None and now - self._running[2] > self.max_compute_time:
+            request_id = self._stop_running()
+            finished.append(Finished(
+                request_id, None, f"max_compute_time: still planning after "
+                f"{self.max_compute_time:g} s; abandoned (send fewer via points, or raise "
+                f"max_compute_time)", request_id < self._newest))
         if self._running is None and self._pending is not None:
             self._start_pending(now)
         finished.extend(self._ready)
@@ -114,14 +261,38 @@ class PlanningWorker:
     def discard(self) -> list[int]:
         """Forget the running and the waiting request (a cancel); returns their ids.
 
-        A running job still finishes in the background; its result is dropped.
+        A running job is stopped where the executor can terminate; elsewhere it
+        finishes in the background and its result is dropped.
         """
         ids = [entry[0] for entry in (self._running, self._pending) if entry is not None]
         if self._running is not None:
-            self._running[1].cancel()
-        self._running = self._pending = None
+            self._stop_running()
+        self._pending = None
         self._ready = [f for f in self._ready if f.request_id not in ids]
         return ids
+
+    def close(self) -> None:
+        """Stop at once: the running job is killed (process) or left to a daemon thread."""
+        self.discard()
+        for executor in (self._executor, self._spare):
+            if executor is not None:
+                executor.shutdown(wait=False, cancel_futures=True)
+
+    def _stop_running(self) -> int:
+        request_id, future, _ = self._running
+        self._running = None
+        future.cancel()
+        if self.stops_running_jobs:
+            self._executor.terminate()
+            self._executor, self._spare = self._spare, self._executor_factory()
+        return request_id
+
+    def _replace_executor(self) -> None:
+        self._executor.shutdown(wait=False)
+        if self._spare is not None:
+            self._executor, self._spare = self._spare, self._executor_factory()
+        else:
+            self._executor = self._executor_factory()
 
     def _start_pending(self, now: float) -> None:
         request_id, build = self._pending
@@ -135,12 +306,6 @@ class PlanningWorker:
         try:
             future = self._executor.submit(self._run, job)
         except BrokenExecutor:
-            self._executor.shutdown(wait=False)
-            self._executor = self._executor_factory()
+            self._replace_executor()
             future = self._executor.submit(self._run, job)
-        self._running = (request_id, future)
-
-    def close(self) -> None:
-        """Stop the executor: waiting jobs are dropped, a running one is waited for."""
-        self.discard()
-        self._executor.shutdown(wait=True, cancel_futures=True)
+        self._running = (request_id, future, now)
