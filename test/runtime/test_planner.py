@@ -54,16 +54,30 @@ class ManualExecutor(Executor):
         self.queue.clear()
 
 
+class KillableExecutor(ManualExecutor):
+    """A process worker's model: ``terminate`` ends the job it runs, and the same object
+    serves as the spare that takes over (its queue is empty again)."""
+
+    def __init__(self, automatic=True):
+        super().__init__(automatic)
+        self.terminated = 0
+
+    def terminate(self):
+        self.terminated += 1
+        self.queue.clear()
+
+
 class Simulation:
     """A planner on a simulated clock, recording every message and event."""
 
-    def __init__(self, automatic=True, **values):
+    def __init__(self, automatic=True, killable=False, **values):
         self.parameters = PlannerParameters.from_values({"worker": "thread", **values})
-        self.executor = ManualExecutor(automatic)
+        self.executor = (KillableExecutor if killable else ManualExecutor)(automatic)
         self.planner = Planner(self.parameters, PlanningWorker(lambda: self.executor))
         self.period = self.parameters.period
         self.step = 0
         self.messages, self.events, self.plans = [], [], []
+        self.plan_arrivals = []     # clock time each plan was taken
         self.feedback = None        # callable(now, last message) -> positions, or None
 
     @property
@@ -81,7 +95,9 @@ class Simulation:
 
     def collect(self):
         self.events += self.planner.take_events()
-        self.plans += self.planner.take_plans()
+        plans = self.planner.take_plans()
+        self.plans += plans
+        self.plan_arrivals += [self.now] * len(plans)
 
     def run(self, seconds):
         for _ in range(int(round(seconds / self.period))):
@@ -453,3 +469,73 @@ def test_idle_requests_that_cannot_start_are_rejected(points, words):
     (event,) = simulation.events
     assert event.outcome is Outcome.REJECTED and words in event.reason
     assert simulation.messages == []
+
+
+def test_a_cancel_during_planning_stops_the_computation_and_says_so():
+    simulation = Simulation(automatic=False, killable=True)
+    request_id = simulation.submit(PATH)
+    message = simulation.planner.cancel(simulation.now)
+    simulation.collect()
+    assert message == ("cancelled request 1 before it was planned (its planning stopped); "
+                       "nothing was moving")
+    assert simulation.executor.terminated == 1 and simulation.executor.queue == []
+    assert simulation.outcomes(request_id) == [Outcome.CANCELLED]
+    # a thread cannot be stopped: the answer says so
+    thread = Simulation(automatic=False)
+    thread.submit(PATH)
+    assert thread.planner.cancel(thread.now).endswith("(its planning finishes unused); "
+                                                      "nothing was moving")
+    # the worker is free for the next request at once
+    after = simulation.submit(DETOUR)
+    assert len(simulation.executor.queue) == 1
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    assert simulation.outcomes(after) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert_each_request_ends_once(simulation)
+
+
+@pytest.mark.parametrize("killable", [True, False])
+def test_requests_behind_a_long_plan_all_get_an_outcome(killable):
+    simulation = Simulation(automatic=False, killable=killable)
+    long = simulation.submit(PATH)          # its plan does not finish while the others come
+    later = []
+    for positions in (DETOUR, ONWARD, PATH[::-1], DETOUR[::-1], ONWARD):
+        later.append(simulation.submit(positions))
+        simulation.tick()
+    if killable:
+        # each newer request stopped the running plan and took its place
+        assert simulation.executor.terminated == 5
+        assert simulation.outcomes(long) == [Outcome.SUPERSEDED]
+    for request_id in later[:-1]:
+        assert simulation.outcomes(request_id) == [Outcome.SUPERSEDED]
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    if not killable:
+        assert simulation.outcomes(long) == [Outcome.PLANNED, Outcome.SUPERSEDED]
+    assert simulation.outcomes(later[-1]) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert np.allclose(simulation.messages[-1].positions[-1], ONWARD[-1], atol=1e-12)
+    assert_each_request_ends_once(simulation)
+
+
+def test_a_plan_beyond_max_compute_time_is_abandoned_and_rejected():
+    simulation = Simulation(automatic=False, killable=True, max_compute_time=0.5)
+    slow = simulation.submit(PATH)
+    simulation.run(0.5)
+    assert simulation.outcomes(slow) == []
+    simulation.run(0.02)
+    rejected = simulation.event(slow, Outcome.REJECTED)
+    assert rejected.reason.startswith("max_compute_time: still planning after 0.5 s; abandoned")
+    assert simulation.executor.terminated == 1
+    quick = simulation.submit(DETOUR)
+    assert len(simulation.executor.queue) == 1      # started at once
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    assert simulation.outcomes(quick) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert_each_request_ends_once(simulation)
+
+
+def test_close_stops_a_running_plan():
+    simulation = Simulation(automatic=False, killable=True)
+    simulation.submit(PATH)
+    simulation.planner.close()
+    assert simulation.executor.terminated == 1

@@ -1,9 +1,16 @@
-"""The planning worker: newest request wins, builds jobs late, survives a broken executor."""
+"""The planning worker: newest request wins, builds jobs late, survives a broken executor,
+stops a running job (a real process is killed and a spare takes over)."""
 
+import math
+import os
+import time
 from concurrent.futures import BrokenExecutor, Executor, Future
 
+import pytest
+
 from traj5455_ros.core.errors import PlanningError
-from traj5455_ros.runtime.worker import PlanningWorker, make_executor
+from traj5455_ros.runtime.worker import (PlanningWorker, ProcessExecutor, ThreadExecutor,
+                                         make_executor)
 
 
 class HeldExecutor(Executor):
@@ -82,7 +89,88 @@ def test_a_broken_executor_is_replaced():
     assert finished.result == ("planned", "job")
 
 
-def test_thread_executor_runs_jobs():
-    executor = make_executor("thread")
+def test_make_executor_names_the_kind():
+    assert isinstance(make_executor("thread"), ThreadExecutor)
+    with pytest.raises(ValueError, match="worker: 'fiber' is not one of thread, process"):
+        make_executor("fiber")
+
+
+def test_an_abandoned_job_is_reported_and_the_next_one_starts():
+    executors = []
+    worker = make(executors)
+    worker.max_compute_time = 2.0
+    worker.submit(1, lambda now: "slow", now=0.0)
+    assert worker.poll(now=2.0) == []
+    worker.submit(2, lambda now: "next", now=2.5)        # a thread: waits behind it
+    (finished,) = worker.poll(now=2.01 + 1)
+    assert finished.request_id == 1 and finished.result is None
+    assert finished.error.startswith("max_compute_time: still planning after 2 s")
+    executors[0].release()
+    (finished,) = worker.poll(now=4.0)
+    assert finished.request_id == 2 and finished.result == ("planned", "next")
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def wait_for(worker, timeout=30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        finished = worker.poll(now=0.0)
+        if finished:
+            return finished
+        time.sleep(0.01)
+    raise AssertionError("no job finished")
+
+
+def test_a_running_process_job_is_killed_and_the_spare_takes_the_next():
+    # time.sleep stands for a plan that does not end: run(job) = sleep(job seconds)
+    worker = PlanningWorker(ProcessExecutor, run=time.sleep)
+    try:
+        assert worker.stops_running_jobs
+        worker.submit(1, lambda now: 600, now=0.0)
+        killed, spare = worker._executor.pid, worker._spare.pid
+        assert worker.discard() == [1]
+        assert not alive(killed) and worker._executor.pid == spare
+        assert alive(worker._spare.pid)                     # a new spare, starting
+        worker.submit(2, lambda now: 0.0, now=0.0)
+        (finished,) = wait_for(worker)
+        assert finished.request_id == 2 and finished.error is None
+        # a newer request stops a running one the same way
+        worker.submit(3, lambda now: 600, now=0.0)
+        running = worker._executor.pid
+        assert worker.submit(4, lambda now: 0.0, now=0.0) == [3]
+        assert not alive(running)
+        (finished,) = wait_for(worker)
+        assert finished.request_id == 4 and not finished.superseded
+    finally:
+        pids = [worker._executor.pid, worker._spare.pid]
+        worker.close()
+    assert not any(alive(pid) for pid in pids)
+
+
+def test_the_process_reports_a_failing_call_and_refuses_work_once_terminated():
+    executor = ProcessExecutor()
+    try:
+        with pytest.raises(ValueError, match="math domain error"):
+            executor.submit(math.sqrt, -1.0).result(timeout=30)
+        running = executor.submit(time.sleep, 600)
+    finally:
+        executor.terminate()
+    with pytest.raises(BrokenExecutor):
+        running.result(timeout=5)
+    with pytest.raises(BrokenExecutor):
+        executor.submit(math.sqrt, 4.0)
+
+
+def test_thread_executor_runs_on_a_daemon_thread():
+    executor = ThreadExecutor()
     assert executor.submit(sum, [1, 2]).result(timeout=5) == 3
+    with pytest.raises(ZeroDivisionError):
+        executor.submit(lambda: 1 / 0).result(timeout=5)
     executor.shutdown()
