@@ -386,14 +386,52 @@ def test_fresh_feedback_sets_the_idle_start_and_its_absence_is_reported():
     assert_each_request_ends_once(simulation)
 
 
-def test_a_tracking_error_stops_smoothly_and_aborts():
+def reach(limits, tau):
+    """(J,) the farthest a robot at rest can be commanded to go in tau s within the limits."""
+    velocity, acceleration, jerk = limits
+    return np.minimum.reduce([velocity * tau, acceleration * tau ** 2 / 2, jerk * tau ** 3 / 6])
+
+
+def messages_after(simulation, t):
+    return [m for m in simulation.messages if m.stamp + m.time_from_start[0] > t]
+
+
+def test_a_robot_that_ignores_commands_is_held_where_it_is_after_the_abort():
+    # closed loop in simulated time: the robot stays at the start whatever it is sent
+    simulation = Simulation(publish_rate=500.0)
+    simulation.planner.feedback(JOINTS, PATH[0], simulation.now)
+    request_id = simulation.submit(PATH)
+    simulation.feedback = lambda now, message: PATH[0]
+    simulation.run_until_idle()
+    aborted = simulation.event(request_id, Outcome.ABORTED)
+    assert "tracking error" in aborted.reason
+    abort_time = aborted.time
+    after = messages_after(simulation, abort_time)
+    assert after
+    limits = simulation.parameters.limit_table
+    for message in after:
+        for offset, position in zip(message.time_from_start, message.positions):
+            tau = message.stamp + offset - abort_time
+            assert np.all(np.abs(position - PATH[0]) <= reach(limits, tau) + 1e-12)
+    final = simulation.messages[-1]
+    assert np.allclose(final.positions[-1], PATH[0], atol=1e-12)
+    assert np.all(final.velocities == 0) and np.all(final.accelerations == 0)
+    # the plan itself had gone on well past the tracking bound: a stop from the plan's
+    # state would have come to rest that far from the robot
+    before = [m for m in simulation.messages if m not in after]
+    assert np.abs(before[-1].positions[0] - PATH[0]).max() > \
+        simulation.parameters.max_tracking_error
+    assert_each_request_ends_once(simulation)
+
+
+def test_a_lagging_robot_is_stopped_from_its_measured_state_within_the_limits():
     simulation = Simulation(publish_rate=500.0, max_tracking_error=0.01)
     request_id = simulation.submit(PATH)
-    drift = []
+    measured = {}
 
     def lagging(now, message):      # the robot falls behind, more and more
-        drift.append(0.004 * now)
-        return message.positions[0] - drift[-1]
+        measured[now] = message.positions[0] - 0.004 * now
+        return measured[now]
 
     simulation.feedback = lagging
     simulation.run(1.0)
@@ -403,9 +441,17 @@ def test_a_tracking_error_stops_smoothly_and_aborts():
     aborted = simulation.event(request_id, Outcome.ABORTED)
     assert "tracking error" in aborted.reason and aborted.level is Level.ERROR
     assert simulation.outcomes(waiting)[-1] in (Outcome.CANCELLED,)
-    times, values = simulation.stream()
+    after = messages_after(simulation, aborted.time)
+    times = np.array([m.stamp + m.time_from_start[0] for m in after])
+    values = np.stack([np.array([getattr(m, name)[0] for m in after])
+                       for name in ("positions", "velocities", "accelerations")])
+    # it starts where the robot is, moving as it moves, and stops within the limits
+    robot = measured[aborted.time]
+    limits = simulation.parameters.limit_table
+    tau = times[0] - aborted.time
+    assert np.all(np.abs(values[0, 0] - robot) <= limits[0] * tau * (1 + 1e-9))
     assert_stream_within_limits(simulation, times, values)
-    assert jerk_steps(times, values[2]).max() < 0.05 * simulation.parameters.limit_table[2].min()
+    assert jerk_steps(times, values[2]).max() < 0.05 * limits[2].min()
     assert np.all(simulation.messages[-1].velocities == 0)
     assert_each_request_ends_once(simulation)
 
