@@ -98,7 +98,7 @@ def test_running_out_of_memory_names_the_points(monkeypatch):
     parameters = PlannerParameters.from_values({"worker": "thread"})
     start = StartState(0.0, np.vstack([np.zeros(3), np.zeros((3, 3))]), "request")
     simulation = Simulation()
-    request = simulation.planner._validate(RequestData(JOINTS, points(PATH)))
+    request = simulation.planner._validate(RequestData(JOINTS, points(PATH)), parameters)
     result = job_module.run_job(planning_job(1, request, start, parameters))
     assert result.error == ("points: planning 6 via points ran out of memory; send fewer "
                             "(max_via_points 1000)")
@@ -131,7 +131,7 @@ def test_the_sample_count_bounds_the_samples_the_worker_makes(rate):
     parameters = PlannerParameters.from_values({"worker": "thread", "publish_rate": rate})
     start = StartState(0.0, np.zeros((4, 3)), "request")
     simulation = Simulation()
-    request = simulation.planner._validate(RequestData(JOINTS, points(PATH)))
+    request = simulation.planner._validate(RequestData(JOINTS, points(PATH)), parameters)
     result = job_module.run_job(planning_job(1, request, start, parameters))
     count = PlanBounds.of(parameters).sample_count(result.motion.duration)
     assert len(result.samples.time_from_start) in (count - 1, count)

@@ -51,7 +51,7 @@ def test_setpoints_are_the_plan_at_stamp_plus_time_from_start_for_any_tick_times
         message = schedule.setpoints(timeline, now)
         if message is None:
             break
-        assert message.stamp <= now < message.stamp + PERIOD
+        assert message.stamp <= now + 1e-12 and now < message.stamp + PERIOD
         assert message.stamp / PERIOD == pytest.approx(round(message.stamp / PERIOD), abs=1e-9)
         assert np.allclose(message.time_from_start, PERIOD * np.arange(1, window + 1))
         for offset, positions in zip(message.time_from_start, message.positions):

@@ -110,11 +110,15 @@ def test_an_abandoned_job_is_reported_and_the_next_one_starts():
     assert finished.request_id == 2 and finished.result == ("planned", "next")
 
 
-def alive(pid):
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
+def alive(pid, within=5.0):
+    """False once the process is gone (killed and reaped) within ``within`` s."""
+    deadline = time.monotonic() + within
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        time.sleep(0.01)
     return True
 
 
@@ -137,7 +141,7 @@ def test_a_running_process_job_is_killed_and_the_spare_takes_the_next():
         killed, spare = worker._executor.pid, worker._spare.pid
         assert worker.discard() == [1]
         assert not alive(killed) and worker._executor.pid == spare
-        assert alive(worker._spare.pid)                     # a new spare, starting
+        assert alive(worker._spare.pid, within=0)           # a new spare, starting
         worker.submit(2, lambda now: 0.0, now=0.0)
         (finished,) = wait_for(worker)
         assert finished.request_id == 2 and finished.error is None

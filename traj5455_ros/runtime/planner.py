@@ -99,6 +99,7 @@ class Planner:
         self._plans: list[Setpoints] = []
         self._ended: OrderedDict[int, OutcomeEvent] = OrderedDict()
         self._next_id = 1
+        self._newest_checked = 0     # newest request that passed its checks
         self._last_compute: float | None = None
 
     @property
@@ -112,13 +113,26 @@ class Planner:
         leaving the current motion and any request being planned untouched."""
         with self._lock:
             request_id = self._receive()
-            try:
-                request = self._validate(data)
-            except PlanningError as error:
-                self._record(request_id, Outcome.REJECTED, str(error), now)
-                return request_id
-            self._plan(request_id, request, now, attempt=0)
-            return request_id
+            parameters = self._parameters
+        # checked outside the lock: thousands of points take tens of milliseconds, which
+        # neither the stream nor other requests wait for
+        try:
+            request, error = self._validate(data, parameters), None
+        except PlanningError as rejection:
+            request, error = None, str(rejection)
+        with self._lock:
+            if not self._log.is_open(request_id):
+                pass                    # a cancel or an abort ended it meanwhile
+            elif error is not None:
+                self._record(request_id, Outcome.REJECTED, error, now)
+            elif request_id < self._newest_checked:
+                self._record(request_id, Outcome.SUPERSEDED,
+                             f"request {self._newest_checked} arrived while it was checked",
+                             now)
+            else:
+                self._newest_checked = request_id
+                self._plan(request_id, request, now, attempt=0)
+        return request_id
 
     def plan_via_points(self, now: float) -> int:
         """Accept the request of the via_points parameter (the ~/plan service)."""
@@ -130,7 +144,8 @@ class Planner:
                              "via_points: empty; set the parameter to N x J values "
                              "(row-major, joint_names order)", now)
                 return request_id
-            return self.submit(via_point_request(rows, self._parameters.joint_names), now)
+            data = via_point_request(rows, self._parameters.joint_names)
+        return self.submit(data, now)
 
     def cancel(self, now: float) -> str:
         """Stop smoothly (jerk-continuous, within the limits); returns what happens."""
@@ -273,19 +288,20 @@ class Planner:
                 self._ended.popitem(last=False)
             self._planning_ended.notify_all()
 
-    def _validate(self, data: RequestData) -> Request:
+    @staticmethod
+    def _validate(data: RequestData, parameters: PlannerParameters) -> Request:
         """The request checked field by field and against the bounds, or PlanningError."""
-        bounds = PlanBounds.of(self._parameters)
+        bounds = PlanBounds.of(parameters)
+        if not isinstance(data, RequestData):
+            raise PlanningError(f"request: must be a RequestData, got {type(data).__name__}")
         bounds.check_point_count(len(data.points))
-        request = validate_request(data, self._parameters.joint_names,
-                                   self._parameters.limit_table)
+        request = validate_request(data, parameters.joint_names, parameters.limit_table)
         if request.times is not None:
             bounds.check_duration(float(request.times[-1]),
                                   f"points[{request.num_points - 1}].time_from_start",
                                   "the given timing takes")
         else:
-            bounds.check_positions(request.positions, self._parameters.limit_table[0],
-                                   "points")
+            bounds.check_positions(request.positions, parameters.limit_table[0], "points")
         return request
 
     def _plan(self, request_id: int, request: Request, now: float, attempt: int) -> None:

@@ -116,20 +116,41 @@ def _boundary(point: PointData, order: np.ndarray, index: int) -> BoundaryState 
                          zeros if acceleration is None else acceleration)
 
 
+def _rows(points: Sequence[PointData], name: str, order: np.ndarray) -> np.ndarray:
+    """(N, J) one field of every point in the configured order, or PlanningError naming the
+    first point where it is wrong. One array conversion for thousands of points; the
+    point-by-point check runs only to find the point at fault."""
+    try:
+        rows = np.array([getattr(point, name) for point in points], dtype=float)
+        if rows.shape == (len(points), len(order)) and np.all(np.isfinite(rows)):
+            return rows[:, order]
+    except (TypeError, ValueError):
+        pass
+    return np.stack([_values(getattr(point, name), order, f"points[{index}].{name}", False)
+                     for index, point in enumerate(points)])
+
+
 def _times(points: Sequence[PointData]) -> np.ndarray | None:
-    times = np.array([as_float_array(point.time_from_start,
-                                     f"points[{index}].time_from_start")
-                      for index, point in enumerate(points)], dtype=float)
+    try:
+        times = np.array([point.time_from_start for point in points], dtype=float)
+    except (TypeError, ValueError):
+        times = None
+    if times is None or times.shape != (len(points),) or not np.all(np.isfinite(times)):
+        # point by point, to name the one at fault
+        times = np.array([as_float_array(point.time_from_start,
+                                         f"points[{index}].time_from_start")
+                          for index, point in enumerate(points)], dtype=float)
     if not np.any(times):
         return None
     if times[0] < 0:
         raise PlanningError(f"points[0].time_from_start: must be ≥ 0, got {times[0]:g} s")
-    for index in range(1, len(times)):
-        if times[index] <= times[index - 1]:
-            raise PlanningError(
-                f"points[{index}].time_from_start: {times[index]:g} s is not after "
-                f"points[{index - 1}]'s {times[index - 1]:g} s; give strictly increasing "
-                f"times, or all zero for minimum-time planning")
+    backwards = np.flatnonzero(np.diff(times) <= 0)
+    if len(backwards):
+        index = int(backwards[0]) + 1
+        raise PlanningError(
+            f"points[{index}].time_from_start: {times[index]:g} s is not after "
+            f"points[{index - 1}]'s {times[index - 1]:g} s; give strictly increasing "
+            f"times, or all zero for minimum-time planning")
     return times
 
 
@@ -165,8 +186,7 @@ def validate_request(data: RequestData, joint_names: Sequence[str],
     points = list(data.points)
     if not points:
         raise PlanningError("points: empty; give at least one via point")
-    positions = np.stack([_values(point.positions, order, f"points[{index}].positions", False)
-                          for index, point in enumerate(points)])
+    positions = _rows(points, "positions", order)
     last = len(points) - 1
     for index in range(1, last):
         for name in ("velocities", "accelerations"):

@@ -34,9 +34,6 @@ from typing import Callable
 from ..core.errors import PlanningError
 from .job import JobResult, PlanningJob, run_job
 
-_JOIN_SECONDS = 1.0     # a killed process is reaped within this
-
-
 @dataclass(frozen=True)
 class Finished:
     """A request whose planning ended: ``result``, or ``error`` when its job could not
@@ -129,15 +126,15 @@ class ProcessExecutor(Executor):
         for future in futures:
             if future.set_running_or_notify_cancel():
                 future.set_exception(BrokenExecutor("planner process: ended"))
+        self._process.join()
+        self._connection.close()
 
     def terminate(self) -> None:
-        """Kill the process now; its futures fail with BrokenExecutor (unless cancelled)."""
+        """Kill the process now; its futures fail with BrokenExecutor (unless cancelled).
+        The reader thread reaps it, so this does not wait."""
         with self._lock:
             self._ended = True
         self._process.kill()
-        self._process.join(_JOIN_SECONDS)
-        self._reader.join(_JOIN_SECONDS)
-        self._connection.close()
 
     def shutdown(self, wait=True, *, cancel_futures=False) -> None:
         self.terminate()
@@ -307,5 +304,10 @@ class PlanningWorker:
             future = self._executor.submit(self._run, job)
         except BrokenExecutor:
             self._replace_executor()
-            future = self._executor.submit(self._run, job)
+            try:
+                future = self._executor.submit(self._run, job)
+            except BrokenExecutor as error:     # the fresh one died as well
+                self._ready.append(Finished(request_id, None, f"planning failed: {error}",
+                                            request_id < self._newest))
+                return
         self._running = (request_id, future, now)
