@@ -15,7 +15,7 @@ stream timer) runs throughout. In one run, each repeated ``--repeats`` times:
     python3 benchmarks/bench_cancel.py [--points 2000] [--repeats 3]
 
 Prints medians (s) and ratios to the reference, and the stream's tick lateness (p50,
-p99, max, ms) while the long plans ran.
+p99, max, ms) idle and while the cases ran.
 """
 
 from __future__ import annotations
@@ -50,8 +50,8 @@ class Streamer:
 
     def __init__(self, planner: Planner, rate: float):
         self.planner, self.period = planner, 1.0 / rate
-        self.lateness: list[float] = []
-        self.recording = False
+        self.lateness: dict[str, list[float]] = {"idle": [], "planning": []}
+        self.recording: str | None = None
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -62,7 +62,7 @@ class Streamer:
             time.sleep(max(deadline - time.monotonic(), 0.0))
             woke = time.monotonic()
             if self.recording:
-                self.lateness.append(woke - deadline)
+                self.lateness[self.recording].append(woke - deadline)
             self.planner.tick(woke)
             deadline += self.period
             if woke - deadline > 1.0:      # a stall: do not replay it
@@ -91,19 +91,22 @@ def main() -> None:
 
     results: dict[str, list[float]] = {k: [] for k in (
         "reference", "cancel", "supersede", "max_compute_time", "abandoned", "close")}
-    lateness = []
+    lateness: dict[str, list[float]] = {"idle": [], "planning": []}
     for _ in range(arguments.repeats):
         parameters = PlannerParameters.from_values(
             {"worker": "process", "max_via_points": arguments.points + 1})
         planner = Planner(parameters)
         streamer = Streamer(planner, parameters.publish_rate)
         time.sleep(_WARM_UP)
+        streamer.recording = "idle"
+        time.sleep(3.0)
+        streamer.recording = None
         start = time.monotonic()
         results["reference"].append(planned_after(planner, planner.submit(short, start),
                                                   start))
         planner.cancel(time.monotonic())
 
-        streamer.recording = True
+        streamer.recording = "planning"
         for case in ("cancel", "supersede"):
             planner.submit(long, time.monotonic())
             time.sleep(1.0)
@@ -125,12 +128,13 @@ def main() -> None:
         time.sleep(_WARM_UP)
         planner.submit(long, time.monotonic())
         time.sleep(1.0)
-        streamer.recording = False
+        streamer.recording = None
         since = time.monotonic()
         planner.close()
         results["close"].append(time.monotonic() - since)
         streamer.stop()
-        lateness += streamer.lateness
+        for key in lateness:
+            lateness[key] += streamer.lateness[key]
 
     reference = float(np.median(results["reference"]))
     print(f"{'case':<34} {'median s':>9} {'/ reference':>12}")
@@ -143,10 +147,11 @@ def main() -> None:
     for key, label in labels.items():
         median = float(np.median(results[key]))
         print(f"{label:<34} {median:9.3f} {median / reference:12.2f}")
-    late = 1e3 * np.array(lateness)
-    print(f"stream tick lateness during long plans: p50 {np.percentile(late, 50):.2f} ms, "
-          f"p99 {np.percentile(late, 99):.2f} ms, max {late.max():.2f} ms "
-          f"({len(late)} ticks)")
+    for key, label in (("idle", "idle"), ("planning", "during the cases above")):
+        late = 1e3 * np.array(lateness[key])
+        print(f"stream tick lateness, {label}: p50 {np.percentile(late, 50):.2f} ms, "
+              f"p99 {np.percentile(late, 99):.2f} ms, max {late.max():.2f} ms "
+              f"({len(late)} ticks)")
 
 
 if __name__ == "__main__":

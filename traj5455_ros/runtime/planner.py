@@ -150,11 +150,7 @@ class Planner:
     def cancel(self, now: float) -> str:
         """Stop smoothly (jerk-continuous, within the limits); returns what happens."""
         with self._lock:
-            discarded = self._worker.discard()
-            for request_id in discarded:
-                self._requests.pop(request_id, None)
-                self._record(request_id, Outcome.CANCELLED, "cancelled before it was planned",
-                             now)
+            discarded = self._discard_planning(now)
             if not self._timeline.is_moving(now):
                 if not discarded:
                     return "nothing was moving"
@@ -163,7 +159,19 @@ class Planner:
                            else "its planning finishes unused")
                 return f"cancelled request {ids} before it was planned ({stopped}); " \
                        f"nothing was moving"
-            _, at_rest = self._stop(now)
+            earliest = max(now + self._lead.lead(), self._stream.committed_time)
+            version, timeline = self._timeline.version, self._timeline.snapshot()
+        # the stop is searched outside the lock (a scan of durations: tens of ms on a busy
+        # machine, which the stream must not wait for), from a time far enough ahead that
+        # the stream has not sent it by then
+        found = self._first_stop(timeline, earliest)
+        with self._lock:
+            if self._timeline.version != version or found[0] < self._stream.committed_time:
+                # the motion changed meanwhile, or the search outlasted its lead
+                found = self._first_stop(self._timeline,
+                                         max(now, self._stream.committed_time))
+            self._discard_planning(now)        # what arrived meanwhile
+            at_rest = self._splice_stop(*found)
             for request_id in self._log.open_ids():
                 self._record(request_id, Outcome.CANCELLED,
                              f"cancelled: at rest in {at_rest - now:.3g} s", now,
@@ -407,17 +415,30 @@ class Planner:
             if not self._log.is_open(request_id):
                 del self._taken_over[request_id]
 
-    def _stop(self, now: float) -> tuple[float, float]:
-        """Splice the earliest stop within the limits; returns (its start, when at rest)."""
-        earliest = max(now, self._stream.committed_time)
-        end = self._timeline.end_time
-        times = list(np.arange(earliest, end, self._parameters.period)) + [end]
-        stop_time, stop = first_stop(self._timeline.state, times,
-                                     self._parameters.limit_table)
+    def _discard_planning(self, now: float) -> list[int]:
+        """Cancel the requests being planned or waiting; returns their ids."""
+        discarded = self._worker.discard()
+        for request_id in discarded:
+            self._requests.pop(request_id, None)
+            self._record(request_id, Outcome.CANCELLED, "cancelled before it was planned", now)
+        return discarded
+
+    def _first_stop(self, timeline: Timeline, earliest: float):
+        """(start, stop or None) of the first stop within the limits from ``earliest`` on
+        the grid along ``timeline``'s motion (its end, at rest, always works)."""
+        period = self._parameters.period
+        end = timeline.end_time
+        start = grid_time_at_or_after(earliest, period)
+        times = list(np.arange(start, end, period)) + [end]
+        return first_stop(timeline.state, times, self._parameters.limit_table)
+
+    def _splice_stop(self, stop_time: float, stop) -> float:
+        """Run ``stop`` (None: the motion is at rest there) from ``stop_time``; returns
+        when at rest."""
         segments = [] if stop is None else [Segment(stop, stop_time, None, STOP)]
         self._timeline.splice(stop_time, segments)
         self._supervisor.clear_tracking()
-        return stop_time, self._timeline.end_time
+        return self._timeline.end_time
 
     def _stop_where_measured(self, now: float) -> float:
         """Splice, at ``now``, a stop from the measured state (the robot does not follow

@@ -61,6 +61,13 @@ class Timeline:
         # are dropped, so the stream can still send its final message late
         self.end_time: float | None = None
 
+    def snapshot(self) -> "Timeline":
+        """A copy that later splices of this timeline leave alone."""
+        copy = Timeline(self.num_joints)
+        copy.segments, copy.rest_position = list(self.segments), self.rest_position
+        copy.version, copy.end_time = self.version, self.end_time
+        return copy
+
     def segment_at(self, t: float) -> Segment | None:
         for segment in self.segments:
             if segment.start_time <= t < segment.end_time:

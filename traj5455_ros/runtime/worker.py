@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 import queue
 import signal
 import threading
@@ -33,6 +34,9 @@ from typing import Callable
 
 from ..core.errors import PlanningError
 from .job import JobResult, PlanningJob, run_job
+
+_NICENESS = 5      # the planner process's priority below the node's
+
 
 @dataclass(frozen=True)
 class Finished:
@@ -56,6 +60,8 @@ def _serve(connection) -> None:
     # Ctrl-C reaches the whole process group: the parent ends this process, so it must
     # not die on its own with a KeyboardInterrupt traceback.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # below the node: on a busy machine the stream's timer must get the CPU first
+    os.nice(_NICENESS)
     while True:
         try:
             fn, args, kwargs = connection.recv()
