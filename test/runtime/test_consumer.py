@@ -25,7 +25,7 @@ from traj5455_ros.runtime.planner import Planner
 from traj5455_ros.runtime.request import PointData, RequestData
 from traj5455_ros.runtime.stream import Setpoints
 from traj5455_ros.runtime.worker import PlanningWorker
-from traj5455_ros.runtime.closed_loop import InlineExecutor
+from traj5455_ros.simulation.closed_loop import InlineExecutor
 
 CONTROL_PERIOD = 0.005          # the controller_manager at 200 Hz
 DELIVERY = 0.001                # s from publication to arrival

@@ -29,9 +29,9 @@ from ..core.errors import InfeasibleError, PlanningError
 from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
 from ..core.optimization import FEASIBILITY_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.stop import plan_stop
 from ..core.trajectory import Trajectory
 from .bounds import PlanBounds
-from .stop import plan_stop
 from .stream import Setpoints, sample_segments
 from .timeline import MOTION, STOP, Segment
 

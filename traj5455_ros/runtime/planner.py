@@ -28,7 +28,10 @@ from functools import partial
 
 import numpy as np
 
-from ..core.errors import InfeasibleError, PlanningError
+from ..common.parameter_schema import ParameterError
+from ..core.errors import InfeasibleError, InputError, PlanningError
+from ..core.limits import QUANTITIES
+from ..core.stop import first_stop, hold, plan_stop
 from .bounds import PlanBounds
 from .job import VIA_STOP, motion_segments
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
@@ -36,7 +39,6 @@ from .parameters import SPLICE_METHODS, PlannerParameters
 from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
                      planning_job, start_state)
-from .stop import first_stop, hold, plan_stop
 from .stream import Setpoints, StreamSchedule, grid_time_at_or_after, plan_message
 from .supervision import Supervisor
 from .timeline import STOP, Segment, Timeline
@@ -118,7 +120,7 @@ class Planner:
         # neither the stream nor other requests wait for
         try:
             request, error = self._validate(data, parameters), None
-        except PlanningError as rejection:
+        except InputError as rejection:
             request, error = None, str(rejection)
         with self._lock:
             if not self._log.is_open(request_id):
@@ -179,7 +181,7 @@ class Planner:
             return f"stopping: at rest in {at_rest - now:.3g} s"
 
     def feedback(self, names, positions, now: float) -> None:
-        """A measured joint state (names, positions); PlanningError if unusable."""
+        """A measured joint state (names, positions); FeedbackError if unusable."""
         with self._lock:
             segment = self._timeline.segment_at(now)
             tracked = segment is not None and segment.request_id is not None \
@@ -196,7 +198,7 @@ class Planner:
         with self._lock:
             if (parameters.joint_names != self._parameters.joint_names
                     or parameters.publish_rate != self._parameters.publish_rate):
-                raise PlanningError("joint_names, publish_rate: fixed after start-up")
+                raise ParameterError("joint_names, publish_rate: fixed after start-up")
             self._parameters = parameters
             self._stream.window_size = parameters.window_size
             self._lead.window_size = parameters.window_size
@@ -347,7 +349,7 @@ class Planner:
             "compute_time": f"{result.compute_seconds:.4g}", "iterations": str(motion.iterations),
             "status": motion.status, "start": job.start_source, "splice": motion.splice,
             **{f"peak_{name}": _numbers(peak) for name, peak in
-               zip(("velocity", "acceleration", "jerk"), motion.peaks())},
+               zip(QUANTITIES, motion.peaks())},
         }
         reason, level = self._planned_reason(job.start_source, motion.splice)
         if finished.superseded:

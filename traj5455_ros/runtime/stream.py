@@ -4,7 +4,7 @@ Every setpoint is the timeline at a time of the grid k·dt (dt = 1/publish_rate,
 integer, clock time 0 the runtime's epoch), computed from the timeline itself, never by
 adding periods to a previous one: a late tick costs latency, not accuracy (a plain rclpy
 timer has a p99 period error of ~16 ms here, ~20 ms while a plan is computed;
-ros-notes.md). Splice times and plan starts lie on the same grid.
+docs/node-design.md). Splice times and plan starts lie on the same grid.
 
 A message for clock time ``now`` is stamped with the grid time g at or before ``now``
 and carries ``window_size`` points: point k is the commanded state at g + (k+1)·dt with

@@ -1,13 +1,14 @@
 """The gantry simulator node's parameters, declared once: name, type, default, range, description.
 
 ``GANTRY_PARAMETERS`` is the single source, in the planner's format (``ParameterSpec`` of
-``runtime.parameters``): the node declares its ROS parameters from it, ``config/gantry.yaml``
-and the README's table are checked against it, and ``GantryNodeParameters.from_values``
-validates a set of values with it, naming the parameter in every error. Defaults of the
+``common.parameter_schema``): the node declares its ROS parameters from it,
+``config/gantry.yaml`` and the README's table are checked against it, and
+``GantryNodeParameters.from_values`` validates a set of values with it, naming the
+parameter in every error. Defaults of the
 physics are those of ``GantryParameters``, so the model and the node cannot disagree.
 
 Every parameter is read-only: the plant's discretization is built once, at start-up.
-Print the README table with ``python3 -m traj5455_ros.runtime.gantry_parameters``.
+Print the README table with ``python3 -m traj5455_ros.simulation.gantry_parameters``.
 """
 
 from __future__ import annotations
@@ -17,9 +18,10 @@ from typing import Mapping
 
 import numpy as np
 
+from ..common.joints import check_joint_names
+from ..common.parameter_schema import (ParameterError, ParameterSpec, checked_values,
+                                      markdown_table, one_or_per_joint)
 from .gantry_model import GantryModel, GantryParameterError, GantryParameters
-from .parameters import (ParameterError, ParameterSpec, check_joint_names, checked_values,
-                         markdown_table)
 
 _PHYSICS = GantryParameters()
 _POSITIVE = dict(minimum=1e-9, maximum=1e9)
@@ -147,14 +149,11 @@ class GantryNodeParameters:
 
     def physics(self) -> GantryParameters:
         """The plant's parameters (single values broadcast to every joint by the model)."""
-        def per_joint(values: tuple[float, ...]):
-            return values[0] if len(values) == 1 else values
-
         rigid = set(self.rigid_joints)
-        limits = {name: per_joint(getattr(self, name)) if getattr(self, name) else None
+        limits = {name: one_or_per_joint(getattr(self, name)) if getattr(self, name) else None
                   for name in _OPTIONAL}
         return GantryParameters(
-            **{name: per_joint(getattr(self, name)) for name in _BROADCAST},
+            **{name: one_or_per_joint(getattr(self, name)) for name in _BROADCAST},
             mode_axes=tuple(j for j, name in enumerate(self.joint_names) if name not in rigid),
             noise_std=self.noise_std, velocity_noise_std=self.velocity_noise_std,
             acceleration_noise_std=self.acceleration_noise_std, seed=self.seed, **limits)
