@@ -172,7 +172,7 @@ def test_the_rules_catch_each_kind_of_violation():
         ("traj5455_ros.simulation.case_simulation", "from ..cases.case_file import Case"),
         ("traj5455_ros.nodes.planner_node", "import rclpy\nfrom ..runtime import planner"),
         ("traj5455_ros.cli", "from traj5455_ros import __version__"),
-        ("traj5455_ros.core.timing", "from . import solver\nfrom ..assembly import W"),
+        ("traj5455_ros.core.timing", "from . import solver\nfrom ..assembly import System"),
     }
     for module, source in allowed:
         assert violations(module, module.count(".") == 1 or "timing" in module, source,

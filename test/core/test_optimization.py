@@ -46,7 +46,7 @@ def assert_valid_plan(plan, points, start=np.zeros(3), end=np.zeros(3), limits=P
     for time, state, orders in ((0.0, start, trajectory.layout.start_orders),
                                 (trajectory.duration, end, trajectory.layout.end_orders)):
         expected = np.broadcast_to(np.reshape(state, (3, -1)), (3, trajectory.num_joints))
-        np.testing.assert_allclose(trajectory.state(time)[1:1 + orders], expected[:orders],
+        np.testing.assert_allclose(trajectory.kinematics(time)[1:1 + orders], expected[:orders],
                                    atol=1e-9 * scale)
     np.testing.assert_allclose(plan.durations, trajectory.durations)
     assert plan.total_time == pytest.approx(plan.durations.sum(), rel=1e-12)
@@ -87,7 +87,11 @@ def multistart_reference(points, method, start, end, rng, restarts=8):
     states = BoundaryState(*start), BoundaryState(*end)
 
     def ratios(z):
-        trajectory = interpolate(points, np.exp(z), method, *states)
+        try:
+            trajectory = interpolate(points, np.exp(z), method, *states)
+        except PlanningError:       # a trial step too uneven to hold continuity
+            pieces = METHODS[method].layout(len(z)).num_pieces
+            return np.full(3 * pieces * points.shape[1], 1e6)
         return (trajectory.piece_peaks[0] / limits[:, None, :]).ravel()
 
     best = np.inf
@@ -179,7 +183,7 @@ def test_adjoint_gradients_match_finite_differences(method, num_points):
     joints = rng.integers(0, 2, 5)
 
     def functionals(h):
-        coefficients = System(layout, h).solve(positions, start, end)   # (P, W, J)
+        coefficients = System(layout, h).solve(positions, start, end)   # (P, 6, J)
         return np.einsum("cpi,pic->c", cotangents, coefficients[..., joints])
 
     step = 1e-6
@@ -295,7 +299,7 @@ def running():
 def remainder(trajectory, points, t):
     """The running plan from time t on: its state there (4, J), the via points still
     ahead with that state's position first, and the durations it takes between them."""
-    state = trajectory.state(t)
+    state = trajectory.kinematics(t)
     ahead = trajectory.breakpoints > t
     return (state, np.vstack([state[0], points[ahead]]),
             np.diff(np.append(t, trajectory.breakpoints[ahead])))

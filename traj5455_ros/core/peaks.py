@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .assembly import FALLING, W
+from .assembly import COEFFICIENTS_PER_PIECE, FALLING
 
 # A leading coefficient this small next to the others moves the roots inside [0, 1]
 # by about as much, which changes the value at an extreme only to second order.
@@ -21,7 +21,7 @@ _BLOCK = 4096   # columns per pass of piece_peaks
 def derivative_polynomial(normalized: np.ndarray, order: int) -> np.ndarray:
     """Coefficients (low power first) in s of the order-th derivative, times h^order.
 
-    ``normalized`` is (..., W) normalized coefficients; the result is (..., W - order).
+    ``normalized`` is (..., 6) normalized coefficients; the result is (..., 6 - order).
     """
     return normalized[..., order:] * FALLING[order, order:]
 
@@ -60,8 +60,9 @@ def _cubic_roots(c0, c1, c2, c3) -> np.ndarray:
     for _ in range(2):
         value = ((roots + b) * roots + c) * roots + d
         slope = (3 * roots + 2 * b) * roots + c
-        with np.errstate(invalid="ignore", divide="ignore"):
-            roots = roots - np.nan_to_num(np.where(slope != 0, value / slope, 0.0))
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            step = value / slope
+        roots = np.where(np.isfinite(step), roots - step, roots)
     return roots
 
 
@@ -82,15 +83,15 @@ def _candidates(slope: np.ndarray) -> np.ndarray:
     cubic = np.abs(c3) > _DEGENERATE * np.abs(padded).max(axis=0)
     if cubic.any():
         points[2:, cubic] = _cubic_roots(c0[cubic], c1[cubic], c2[cubic], c3[cubic])
-    np.nan_to_num(points, copy=False, posinf=1.0, neginf=0.0)
-    return np.clip(points, 0.0, 1.0, out=points)
+    # fmax drops NaN (to 0) and clips -inf, fmin clips +inf: every candidate in [0, 1]
+    return np.fmin(np.fmax(points, 0.0, out=points), 1.0, out=points)
 
 
 def piece_peaks(normalized: np.ndarray,
                 piece_durations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Peak |velocity|, |acceleration|, |jerk| per piece and joint, and where they are.
 
-    ``normalized``: (P, W, J) coefficients in s = τ/h; returns values (3, P, J) in
+    ``normalized``: (P, 6, J) coefficients in s = τ/h; returns values (3, P, J) in
     physical units and locations (3, P, J) in normalized time s ∈ [0, 1].
     """
     pieces, _, joints = normalized.shape
@@ -98,11 +99,13 @@ def piece_peaks(normalized: np.ndarray,
     # Coefficient-major (K, 3·P·J): each coefficient a contiguous row and the three
     # orders side by side, so one pass of array operations serves all of them (the
     # planner calls this at every iterate, where per-call overhead dominates).
-    rows = np.ascontiguousarray(np.moveaxis(normalized, 1, 0)).reshape(W, -1)
-    poly = np.zeros((W - 1, len(ORDERS) * columns))
+    rows = np.ascontiguousarray(np.moveaxis(normalized, 1, 0)).reshape(
+        COEFFICIENTS_PER_PIECE, -1)
+    poly = np.zeros((COEFFICIENTS_PER_PIECE - 1, len(ORDERS) * columns))
     for k, order in enumerate(ORDERS):
-        poly[:W - order, k * columns:(k + 1) * columns] = rows[order:] * FALLING[order, order:, None]
-    slope = poly[1:] * np.arange(1, W - 1)[:, None]
+        poly[:COEFFICIENTS_PER_PIECE - order, k * columns:(k + 1) * columns] = (
+            rows[order:] * FALLING[order, order:, None])
+    slope = poly[1:] * np.arange(1, COEFFICIENTS_PER_PIECE - 1)[:, None]
     values = np.empty(poly.shape[1])
     locations = np.empty(poly.shape[1])
     # in blocks that stay in cache: the arithmetic is memory-bound on long trajectories
