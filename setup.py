@@ -1,12 +1,16 @@
+import xml.etree.ElementTree as ElementTree
 from glob import glob
+from pathlib import Path
 
 from setuptools import find_packages, setup
 
 package_name = "traj5455_ros"
+# package.xml holds the one version number (colcon and rosdep read it there)
+version = ElementTree.parse(Path(__file__).resolve().parent / "package.xml").findtext("version")
 
 setup(
     name=package_name,
-    version="0.1.0",
+    version=version,
     packages=find_packages(include=[package_name, f"{package_name}.*"]),
     # Shipped parameter files and demo cases live in share/ as ROS expects; with pip
     # they land in <prefix>/share/traj5455_ros, where traj5455_ros.share finds them.
@@ -25,6 +29,9 @@ setup(
         "test": ["pytest>=7", "hypothesis>=6"],
         "plot": ["matplotlib>=3.6"],
         "bench": ["toppra", "ruckig"],
+        # ROS 2 Jazzy's rclpy and messages as PyPI wheels, with Fast DDS: the nodes without
+        # a ROS install (no ros2 CLI, launch or Cyclone DDS among them)
+        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
     },
     zip_safe=True,
     maintainer="traj5455_ros maintainers",
@@ -34,9 +41,9 @@ setup(
     entry_points={
         "console_scripts": [
             "traj5455 = traj5455_ros.cli:main",
-            "planner = traj5455_ros.nodes.planner_node:main",
-            "gantry_sim = traj5455_ros.nodes.gantry_node:main",
-            "send_via_points = traj5455_ros.nodes.send_via_points:main",
+            "traj5455_planner = traj5455_ros.nodes.executables:planner",
+            "traj5455_gantry = traj5455_ros.nodes.executables:gantry",
+            "traj5455_send = traj5455_ros.nodes.executables:send",
         ],
     },
 )

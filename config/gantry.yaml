@@ -1,4 +1,4 @@
-# Parameters of the simulated gantry (`ros2 run traj5455_ros gantry_sim --ros-args
+# Parameters of the simulated gantry (`ros2 run traj5455_ros traj5455_gantry --ros-args
 # --params-file config/gantry.yaml`). Every parameter is listed with its default; the
 # table with ranges and descriptions is traj5455_ros/runtime/gantry_parameters.py
 # (`python3 -m traj5455_ros.runtime.gantry_parameters` prints it). All are read-only: the

@@ -1,5 +1,5 @@
-# Parameters of the planner node (`ros2 run traj5455_ros planner --ros-args --params-file
-# config/planner.yaml`, or launch/planner.launch.py). Every parameter is listed; the table
+# Parameters of the planner node (`ros2 run traj5455_ros traj5455_planner --ros-args
+# --params-file config/planner.yaml`, or launch/planner.launch.py). Every parameter is listed; the table
 # with types, ranges and descriptions is traj5455_ros/runtime/parameters.py
 # (`python3 -m traj5455_ros.runtime.parameters` prints it). Values here are the defaults,
 # except via_points (the pick & place of config/pick_and_place.yaml, for ~/plan).

@@ -2,7 +2,7 @@ r"""The closed loop: the planner streaming to the simulated gantry, the gantry f
 
     ros2 launch traj5455_ros gantry_demo.launch.py \
         [planner_parameters:=FILE] [gantry_parameters:=FILE]
-    ros2 run traj5455_ros send_via_points \
+    ros2 run traj5455_ros traj5455_send \
         $(ros2 pkg prefix traj5455_ros)/share/traj5455_ros/config/pick_and_place.yaml
 
 Parameters come from the package's config/planner.yaml and config/gantry.yaml (or the
@@ -33,10 +33,10 @@ def _nodes(context):
     planner_file = LaunchConfiguration("planner_parameters").perform(context)
     gantry_file = LaunchConfiguration("gantry_parameters").perform(context)
     joint_names = load_node_parameters(planner_file, PLANNER).get("joint_names", ["x", "y", "z"])
-    planner = Node(package=PACKAGE, executable="planner", name=PLANNER, output="screen",
+    planner = Node(package=PACKAGE, executable="traj5455_planner", name=PLANNER, output="screen",
                    emulate_tty=True,
                    parameters=[planner_file, {"feedback_topic": STATES}])
-    gantry = Node(package=PACKAGE, executable="gantry_sim", name=GANTRY, output="screen",
+    gantry = Node(package=PACKAGE, executable="traj5455_gantry", name=GANTRY, output="screen",
                   emulate_tty=True, parameters=[gantry_file],
                   # not as a parameters dict: launch writes that to YAML with names such
                   # as y unquoted, which rcl's parser reads as booleans; JSON quotes them

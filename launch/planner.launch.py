@@ -16,7 +16,7 @@ def generate_launch_description() -> LaunchDescription:
         default_value=PathJoinSubstitution(
             [FindPackageShare("traj5455_ros"), "config", "planner.yaml"]),
         description="Parameter file of the traj5455_planner node")
-    planner = Node(package="traj5455_ros", executable="planner", name="traj5455_planner",
+    planner = Node(package="traj5455_ros", executable="traj5455_planner", name="traj5455_planner",
                    parameters=[LaunchConfiguration("parameters")], output="screen",
                    emulate_tty=True)
     return LaunchDescription([parameters, planner])

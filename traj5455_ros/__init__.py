@@ -4,4 +4,9 @@
 execution pieces the nodes use, ``traj5455_ros.nodes`` the only modules that import rclpy.
 """
 
-__version__ = "0.1.0"
+from importlib.metadata import PackageNotFoundError, version
+
+try:    # package.xml's version, which setup.py reads
+    __version__ = version(__name__)
+except PackageNotFoundError:        # a source tree on sys.path, never installed
+    __version__ = "unknown"

@@ -1,11 +1,11 @@
 """The ROS environment of the rclpy tests: DDS on loopback, in a domain of each module's own.
 
-Cyclone DDS on the loopback interface only (LOCALHOST discovery alone still advertises
-the machine's external address, see ros-notes.md), in a domain chosen from the process
-id, so that concurrent runs on one machine, and the test modules of one run, do not
-see each other's nodes. The middleware reads RMW_IMPLEMENTATION and CYCLONEDDS_URI when
-a context initializes: ``Session`` sets them first, and ``environment`` passes them to
-subprocesses. Import this only after ``pytest.importorskip("rclpy")``.
+The middleware is ``traj5455_ros.nodes.middleware``'s choice (``RMW_IMPLEMENTATION``, else
+Cyclone DDS where installed, else Fast DDS), kept on loopback the way that module says,
+in a domain chosen from the process id, so that concurrent runs on one machine, and the
+test modules of one run, do not see each other's nodes. The middleware reads these
+variables when a context initializes: ``Session`` sets them first, and ``environment``
+passes them to subprocesses. Import this only after ``pytest.importorskip("rclpy")``.
 """
 
 from __future__ import annotations
@@ -23,14 +23,9 @@ from rclpy.node import Node
 from rclpy.task import Future
 
 import traj5455_ros
+from traj5455_ros.nodes import middleware
 
-LOOPBACK = {
-    "RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp",
-    "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-    "CYCLONEDDS_URI": "<CycloneDDS><Domain><General><Interfaces>"
-                      "<NetworkInterface name=\"lo\"/>"
-                      "</Interfaces></General></Domain></CycloneDDS>",
-}
+LOOPBACK = middleware.loopback_environment()
 # Generous: discovery and a first plan take well under a second, but the machine may be
 # busy with a build; every wait polls a condition and returns as soon as it holds.
 TIMEOUT = 20.0

@@ -1,10 +1,11 @@
-"""The gantry simulator, send_via_points and the demo launch over real ROS 2.
+"""The gantry simulator, traj5455_send and the demo launch over real ROS 2.
 
 Skipped where rclpy is not installed. The nodes run as subprocesses (as ``ros2 run``
 would start them) and a probe node in this process watches their topics, all in a
 domain of this module's own.
 """
 
+import importlib.util
 import subprocess
 import sys
 
@@ -76,7 +77,7 @@ def processes():
 
 
 def send_via_points(*arguments: str, timeout: float = 2 * TIMEOUT):
-    """Run send_via_points to its end (stdout and stderr apart); killed on a timeout."""
+    """Run traj5455_send to its end (stdout and stderr apart); killed on a timeout."""
     return subprocess.run([sys.executable, "-m", "traj5455_ros.nodes.send_via_points",
                            *arguments], env=package_environment(DOMAIN), capture_output=True,
                           text=True, timeout=timeout)
@@ -142,7 +143,7 @@ def test_send_via_points_without_a_planner_gives_up_after_the_timeout(tmp_path):
     case.write_text(CASE, encoding="utf-8")
     sent = send_via_points(str(case), "--planner", "nobody", "--timeout", "1.0")
     assert sent.returncode == 1
-    assert sent.stderr.strip() == ("send_via_points: no planner at /nobody within --timeout "
+    assert sent.stderr.strip() == ("traj5455_send: no planner at /nobody within --timeout "
                                    "(1 s): nobody reads its via_points or writes its outcome")
 
 
@@ -154,22 +155,22 @@ def test_send_via_points_refuses_a_case_it_cannot_send(tmp_path):
     assert "end.jerk: a planner request carries velocities and accelerations only" in sent.stderr
 
 
-def _installed() -> bool:
-    """Is the package installed where ``ros2 launch`` finds it (a sourced workspace)?"""
-    try:
-        from ament_index_python.packages import PackageNotFoundError, \
-            get_package_share_directory
-    except ImportError:
+def _launchable() -> bool:
+    """Can ``ros2 launch`` start this package: ros2launch installed, and traj5455_ros in the
+    ament index it searches (a sourced colcon workspace)?"""
+    if importlib.util.find_spec("ros2launch") is None:
         return False
+    from ament_index_python.packages import get_package_share_directory
     try:
         get_package_share_directory("traj5455_ros")
-    except PackageNotFoundError:
+    except (LookupError, OSError):      # not indexed, or no index set (AMENT_PREFIX_PATH)
         return False
     return True
 
 
-@pytest.mark.skipif(not _installed(), reason="traj5455_ros is not installed in a sourced "
-                    "ROS workspace (colcon build, then source install/setup.bash)")
+@pytest.mark.launch
+@pytest.mark.skipif(not _launchable(), reason="needs ros2launch and traj5455_ros installed "
+                    "in a sourced ROS workspace (colcon build, then source install/setup.bash)")
 def test_demo_launch_brings_the_loop_up_and_shuts_down_cleanly_on_sigint(probe, processes,
                                                                          tmp_path):
     case = tmp_path / "short.yaml"
@@ -178,7 +179,7 @@ def test_demo_launch_brings_the_loop_up_and_shuts_down_cleanly_on_sigint(probe, 
     try:
         assert wait_for(lambda: probe.near([0.0, 0.0, 0.0], 0.0)), \
             f"no joint_states:\n{launch.output}"
-        code, output = processes.run("ros2", "run", "traj5455_ros", "send_via_points",
+        code, output = processes.run("ros2", "run", "traj5455_ros", "traj5455_send",
                                      str(case), "--timeout", str(TIMEOUT))
         assert code == 0, output
         assert wait_for(lambda: probe.near(TARGET, 1e-6)), probe.position()
@@ -189,5 +190,5 @@ def test_demo_launch_brings_the_loop_up_and_shuts_down_cleanly_on_sigint(probe, 
     assert code == 0, output
     assert "Traceback" not in output, output
     assert "process has died" not in output, output
-    for name in ("planner-1", "gantry_sim-2"):
+    for name in ("traj5455_planner-1", "traj5455_gantry-2"):
         assert f"[INFO] [{name}]: process has finished cleanly" in output, output

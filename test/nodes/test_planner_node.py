@@ -18,7 +18,9 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E
 
 from node_processes import NodeProcesses  # noqa: E402
 from ros_environment import TIMEOUT, Session, domain_id, wait_for  # noqa: E402
+from traj5455_ros.nodes.conversions import REQUEST_QOS  # noqa: E402
 from traj5455_ros.nodes.planner_node import PlannerNode  # noqa: E402
+from traj5455_ros.runtime.outcome import FINAL  # noqa: E402
 from traj5455_ros.runtime.parameters import SPECS  # noqa: E402
 
 DOMAIN = domain_id(__name__)
@@ -36,11 +38,11 @@ class Probe:
         self.node.create_subscription(JointTrajectory, "/traj5455_planner/joint_trajectory",
                                       self.stream.append, 100)
         self.node.create_subscription(DiagnosticStatus, "/traj5455_planner/outcome",
-                                      self.outcomes.append, 100)
+                                      self.outcomes.append, 1000)
         self.node.create_subscription(DiagnosticArray, "/diagnostics",
                                       self.diagnostics.append, 10)
         self.requests = self.node.create_publisher(JointTrajectory,
-                                                   "/traj5455_planner/via_points", 10)
+                                                   "/traj5455_planner/via_points", REQUEST_QOS)
         self.plan = self.node.create_client(Trigger, "/traj5455_planner/plan")
         self.cancel = self.node.create_client(Trigger, "/traj5455_planner/cancel")
 
@@ -141,6 +143,32 @@ def test_bad_request_is_rejected_and_cancel_stops(ros):
     response = call(probe.cancel)
     assert response.success and "stopping" in response.message
     assert wait_for(lambda: "cancelled" in [w for w, _ in probe.words()[before + 1:]])
+
+
+def test_a_burst_of_requests_loses_none_each_ends_in_exactly_one_final_outcome(ros):
+    planner, probe = ros
+    before = len(probe.outcomes)
+    burst = 40
+    for k in range(burst):      # back to back, faster than the executor takes them
+        probe.requests.publish(JointTrajectory(joint_names=["x", "y", "z"], points=[
+            JointTrajectoryPoint(positions=[0.0, 0.0, 0.0]),
+            JointTrajectoryPoint(positions=[0.001 * (k % 5 + 1), 0.0, 0.0])]))
+    final_words = {outcome.value for outcome in FINAL}
+
+    def finals():
+        ends = {}
+        for word, values in probe.words()[before:]:
+            if word in final_words:
+                ends.setdefault(values["request_id"], []).append(word)
+        return ends
+
+    assert wait_for(lambda: len(finals()) >= burst), f"{len(finals())} of {burst} ended"
+    assert wait_for(lambda: planner._planner.status(planner._now()).message == "idle")
+    ends = finals()
+    seen = {values["request_id"] for _, values in probe.words()[before:]}
+    assert len(seen) == burst and set(ends) == seen
+    assert all(len(words) == 1 for words in ends.values()), ends
+    assert ends[max(ends, key=int)] == ["completed"]        # the newest one ran
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])

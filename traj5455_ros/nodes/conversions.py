@@ -15,6 +15,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -24,6 +25,13 @@ from ..runtime.request import PointData, RequestData
 from ..runtime.stream import Setpoints
 
 NANOSECONDS = 1_000_000_000
+
+# Requests (~/via_points) are events, not states: a burst must arrive whole. Reliable, and
+# deep enough on both ends for this many requests published before the planner's executor
+# gets to them (a writer's KEEP_LAST history drops its oldest unacknowledged sample too).
+REQUEST_QUEUE_DEPTH = 100
+REQUEST_QOS = QoSProfile(depth=REQUEST_QUEUE_DEPTH, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE)
 
 _LEVELS = {Level.OK: DiagnosticStatus.OK, Level.WARN: DiagnosticStatus.WARN,
            Level.ERROR: DiagnosticStatus.ERROR}

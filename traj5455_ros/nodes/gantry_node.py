@@ -1,4 +1,4 @@
-"""``gantry_sim``: the simulated gantry as a ROS 2 node (``traj5455_gantry``).
+"""``traj5455_gantry``: the simulated gantry as a ROS 2 node (executable ``traj5455_gantry``).
 
 Subscribes to the planner's stream (``traj5455_planner/joint_trajectory``, remappable) and
 takes each message's first point as the position command; publishes ``joint_states`` and

@@ -1,4 +1,4 @@
-"""The planner node ``traj5455_planner`` (executable ``planner``): a thin shell around
+"""The planner node ``traj5455_planner`` (executable of the same name): a thin shell around
 ``runtime.planner.Planner``.
 
 Interfaces (~ is the node's namespace):
@@ -44,7 +44,8 @@ from . import conversions, spin
 NODE_NAME = "traj5455_planner"
 PLAN_SERVICE_TIMEOUT = 30.0     # s a ~/plan call waits for its plan
 DIAGNOSTICS_PERIOD = 1.0        # s
-_OUTCOME_DEPTH = 100            # outcomes are events: keep a burst of them for slow readers
+# outcomes are events too: a whole burst of requests' (planned, then a final one each)
+_OUTCOME_DEPTH = 2 * conversions.REQUEST_QUEUE_DEPTH
 
 
 class PlannerNode(Node):
@@ -66,8 +67,8 @@ class PlannerNode(Node):
         self._outcome_publisher = self.create_publisher(DiagnosticStatus, "~/outcome",
                                                         _OUTCOME_DEPTH)
         self._diagnostics_publisher = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(JointTrajectory, "~/via_points", self._on_via_points, 10,
-                                 callback_group=control_group)
+        self.create_subscription(JointTrajectory, "~/via_points", self._on_via_points,
+                                 conversions.REQUEST_QOS, callback_group=control_group)
         self.create_subscription(JointState, parameters.feedback_topic, self._on_feedback,
                                  qos_profile_sensor_data, callback_group=control_group)
         self.create_service(Trigger, "~/plan", self._on_plan, callback_group=plan_group)

@@ -1,6 +1,6 @@
-"""``send_via_points``: send a case file to the planner and report what becomes of it.
+"""``traj5455_send``: send a case file to the planner and report what becomes of it.
 
-    ros2 run traj5455_ros send_via_points CASE.yaml [--planner traj5455_planner] [--timeout S]
+    ros2 run traj5455_ros traj5455_send CASE.yaml [--planner traj5455_planner] [--timeout S]
 
 Publishes the case's via points (and its start and end states) as one request on the
 planner's ``~/via_points`` and prints each outcome of it from ``~/outcome`` until a final
@@ -31,9 +31,10 @@ from ..runtime.case_file import Case, CaseFileError, load_case_file
 from ..runtime.case_request import CaseRequestError, case_limit_values, case_request
 from ..runtime.outcome import FINAL, Outcome
 from ..runtime.request import RequestData
+from .conversions import REQUEST_QOS
 from .gantry_conversions import outcome_fields, request_message
 
-PROG = "send_via_points"
+PROG = "traj5455_send"
 DEFAULT_PLANNER = "traj5455_planner"
 DEFAULT_TIMEOUT = 60.0
 EXIT_COMPLETED, EXIT_NOT_COMPLETED, EXIT_USAGE = 0, 1, 2
@@ -91,7 +92,8 @@ class ViaPointSender(Node):
         # a name of its own, so two senders at once do not collide
         super().__init__(f"send_via_points_{os.getpid()}")
         self._planner = planner
-        self._publisher = self.create_publisher(JointTrajectory, f"{planner}/via_points", 10)
+        self._publisher = self.create_publisher(JointTrajectory, f"{planner}/via_points",
+                                                REQUEST_QOS)
         self._outcomes: list[tuple[str, dict[str, str]]] = []
         self._subscription = self.create_subscription(
             DiagnosticStatus, f"{planner}/outcome", self._on_outcome, 100)

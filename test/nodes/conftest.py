@@ -1,0 +1,65 @@
+"""The rclpy tests skip where rclpy is missing; with ``TRAJ5455_REQUIRE_ROS=1`` (CI sets it)
+that, or any skipped node test, fails the run instead, so a green CI means they ran.
+
+The one skip allowed then is the launch test's (marked ``launch``) where ros2launch is not
+installed: the PyPI wheels do not carry it.
+"""
+
+import importlib.util
+import os
+
+import pytest
+
+REQUIRED = os.environ.get("TRAJ5455_REQUIRE_ROS") == "1"
+_LAUNCH_INSTALLED = importlib.util.find_spec("ros2launch") is not None
+_unexpected_skips: list[str] = []
+_ran: list[str] = []
+
+if REQUIRED:
+    import rclpy  # noqa: F401 — an ImportError here stops the run, naming the module
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "launch: needs ros2launch (skips without it)")
+
+
+def _reason(report) -> str:
+    longrepr = report.longrepr
+    return longrepr[2] if isinstance(longrepr, tuple) else str(longrepr)
+
+
+# A conftest's collection and test hooks see only the files under its folder: test/nodes.
+def pytest_collectreport(report):
+    if report.skipped:
+        _unexpected_skips.append(f"{report.nodeid}: {_reason(report)}")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if report.when == "call" and report.passed:
+        _ran.append(item.nodeid)
+    allowed = item.get_closest_marker("launch") is not None and not _LAUNCH_INSTALLED
+    if report.skipped and not allowed:
+        _unexpected_skips.append(f"{item.nodeid}: {_reason(report)}")
+
+
+def _problems(config) -> list[str]:
+    if not REQUIRED or config.option.collectonly:
+        return []
+    return _unexpected_skips + ([] if _ran else ["no rclpy test passed"])
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if _problems(session.config):
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    problems = _problems(config)
+    if problems:
+        terminalreporter.section("TRAJ5455_REQUIRE_ROS=1: the rclpy tests must run, not skip",
+                                 red=True)
+        for problem in problems:
+            terminalreporter.write_line(problem, red=True)
