@@ -88,8 +88,13 @@ def joint_trajectory(setpoints: Setpoints, clock: ClockEpoch) -> JointTrajectory
     return message
 
 
-def joint_state_values(message: JointState) -> tuple[list[str], list[float]]:
-    return list(message.name), list(message.position)
+def joint_state_values(message: JointState, clock: ClockEpoch
+                       ) -> tuple[list[str], list[float], float | None]:
+    """Names, positions, and the stamp in runtime seconds (None when unset: zero)."""
+    stamp = message.header.stamp
+    nanoseconds = stamp.sec * NANOSECONDS + stamp.nanosec
+    return (list(message.name), list(message.position),
+            clock.seconds(nanoseconds) if nanoseconds else None)
 
 
 def diagnostic_status(level: Level, name: str, message: str,

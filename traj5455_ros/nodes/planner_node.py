@@ -4,7 +4,8 @@
 Interfaces (~ is the node's namespace):
 
 * sub ``~/via_points`` (trajectory_msgs/JointTrajectory): a request;
-* sub ``<feedback_topic>`` (sensor_msgs/JointState, sensor-data QoS): feedback;
+* sub ``<feedback_topic>`` (sensor_msgs/JointState, sensor-data QoS): feedback, judged
+  at its ``header.stamp``;
 * srv ``~/plan`` (std_srvs/Trigger): plan and run the ``via_points`` parameter;
 * srv ``~/cancel`` (std_srvs/Trigger): smooth stop;
 * pub ``~/joint_trajectory`` (JointTrajectory): the stream, every 1/publish_rate s;
@@ -12,19 +13,29 @@ Interfaces (~ is the node's namespace):
 * pub ``~/outcome`` (diagnostic_msgs/DiagnosticStatus): request outcomes;
 * pub ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): node state at 1 Hz.
 
-Threads: a MultiThreadedExecutor with three callback groups — the stream timer alone in
-one (it never waits behind another callback, and hands the publication of plans and
-outcomes to a guard condition), ``~/plan`` in another (it blocks until the plan is
-ready, up to ``PLAN_SERVICE_TIMEOUT`` s, while the stream keeps its rate), everything
-else in a third, spun off the main thread (``spin.py``: Ctrl-C must not interrupt it).
-Planning itself runs in the worker (a separate process by default), never on an executor
-thread. The runtime takes one lock for every call.
+Threads: the stream is a thread of its own. While a request is open or a motion runs it
+wakes on the node's clock (``Clock.sleep_until``: simulated time too) twice per stream
+period, takes the waiting feedback messages from the subscription and, every second time,
+ticks and publishes; idle, it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an
+input wakes it. It never waits behind a callback, and hands the publication of plans and
+outcomes to a guard condition. Everything else (requests, services, parameters,
+diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
+must not interrupt it), ``~/plan`` beside the rest because it waits for its plan (up to
+``PLAN_SERVICE_TIMEOUT`` s). Why (``benchmarks/bench_node_timing.py``, the 2-core machine,
+gantry and a subscriber running): every executor wake-up costs hundreds of microseconds of
+rclpy's Python, so 200 Hz feedback and a 100 Hz stream timer as callbacks used 18-26 % of a
+core idle and queued the stream's ticks behind feedback. Planning itself runs in the worker
+(a separate process by default), never on these threads. The runtime takes one lock for
+every call.
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 
+from rclpy.duration import Duration
+from rclpy.exceptions import NotInitializedException
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
@@ -44,6 +55,14 @@ from . import conversions, spin
 NODE_NAME = "traj5455_planner"
 PLAN_SERVICE_TIMEOUT = 30.0     # s a ~/plan call waits for its plan
 DIAGNOSTICS_PERIOD = 1.0        # s
+# s the GIL may stay with another thread before the stream's gets it (Python's default,
+# 5 ms, is half a period at 100 Hz)
+GIL_SWITCH_INTERVAL = 0.0005
+# s between the idle stream thread's checks for work no input announced (e.g. feedback
+# timing out): inputs wake it at once
+IDLE_CHECK_PERIOD = 0.1
+# feedback is judged within 1/(publish_rate * this) s of its arrival while moving
+FEEDBACK_POLLS_PER_TICK = 2
 # outcomes are events too: a whole burst of requests' (planned, then a final one each)
 _OUTCOME_DEPTH = 2 * conversions.REQUEST_QUEUE_DEPTH
 
@@ -57,9 +76,6 @@ class PlannerNode(Node):
         # outcome times in ROS time seconds, as the plan and stream stamps
         self._planner = Planner(parameters, clock_offset=self._epoch.epoch_ns / 1e9)
 
-        stream_group = MutuallyExclusiveCallbackGroup()
-        plan_group = MutuallyExclusiveCallbackGroup()
-        control_group = MutuallyExclusiveCallbackGroup()
         self._stream_publisher = self.create_publisher(JointTrajectory, "~/joint_trajectory", 10)
         self._plan_publisher = self.create_publisher(
             JointTrajectory, "~/planned_trajectory",
@@ -68,17 +84,29 @@ class PlannerNode(Node):
                                                         _OUTCOME_DEPTH)
         self._diagnostics_publisher = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(JointTrajectory, "~/via_points", self._on_via_points,
-                                 conversions.REQUEST_QOS, callback_group=control_group)
-        self.create_subscription(JointState, parameters.feedback_topic, self._on_feedback,
-                                 qos_profile_sensor_data, callback_group=control_group)
-        self.create_service(Trigger, "~/plan", self._on_plan, callback_group=plan_group)
-        self.create_service(Trigger, "~/cancel", self._on_cancel, callback_group=control_group)
-        self.create_timer(parameters.period, self._on_stream_timer, callback_group=stream_group)
+                                 conversions.REQUEST_QOS)
+        # feedback is taken by the stream thread, never dispatched by the executor: a node
+        # of its own that nothing spins holds the subscription (rclpy's wait_for_message
+        # takes messages the same way)
+        self._feedback_node = Node(f"{self.get_name()}_feedback",
+                                   namespace=self.get_namespace(), context=self.context,
+                                   start_parameter_services=False, enable_rosout=False)
+        self._feedback = self._feedback_node.create_subscription(
+            JointState, parameters.feedback_topic, lambda _: None, qos_profile_sensor_data)
+        # ~/plan waits for its plan: beside the other callbacks, not in front of them
+        self.create_service(Trigger, "~/plan", self._on_plan,
+                            callback_group=MutuallyExclusiveCallbackGroup())
+        self.create_service(Trigger, "~/cancel", self._on_cancel)
         # plans (thousands of points) and events are published off the stream's thread
-        self._publication = self.create_guard_condition(self._publish_events,
-                                                        callback_group=control_group)
-        self.create_timer(DIAGNOSTICS_PERIOD, self._on_diagnostics_timer,
-                          callback_group=control_group)
+        self._publication = self.create_guard_condition(self._publish_events)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._on_diagnostics_timer)
+        self._stream_failure: BaseException | None = None
+        self._stream_failed = self.create_guard_condition(self._raise_stream_failure)
+        self._streaming = True
+        self._wake = threading.Event()       # an input arrived: the stream may have work
+        self._stream_thread = threading.Thread(target=self._stream, name="stream",
+                                               args=(parameters.period,))
+        self._stream_thread.start()
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
@@ -86,7 +114,11 @@ class PlannerNode(Node):
             f"({parameters.worker} worker), streaming at {parameters.publish_rate:g} Hz")
 
     def close(self) -> None:
-        """Stop the planning worker."""
+        """Stop the stream thread and the planning worker."""
+        self._streaming = False
+        self._wake.set()
+        self._stream_thread.join()
+        self._feedback_node.destroy_node()
         self._planner.close()
 
     def _now(self) -> float:
@@ -96,16 +128,19 @@ class PlannerNode(Node):
 
     def _on_via_points(self, message: JointTrajectory) -> None:
         self._planner.submit(conversions.request_data(message), self._now())
+        self._wake.set()
         self._publish_events()
 
     def _on_feedback(self, message: JointState) -> None:
         try:
-            self._planner.feedback(*conversions.joint_state_values(message), self._now())
+            names, positions, stamp = conversions.joint_state_values(message, self._epoch)
+            self._planner.feedback(names, positions, self._now(), stamp)
         except PlanningError as error:
             self.get_logger().warning(f"ignoring feedback: {error}", throttle_duration_sec=5.0)
 
     def _on_plan(self, request: Trigger.Request, response: Trigger.Response):
         request_id = self._planner.plan_via_points(self._now())
+        self._wake.set()
         self._publish_events()
         event = self._planner.wait_for_planning(request_id, PLAN_SERVICE_TIMEOUT)
         if event is None:
@@ -126,15 +161,55 @@ class PlannerNode(Node):
 
     def _on_cancel(self, request: Trigger.Request, response: Trigger.Response):
         response.message = self._planner.cancel(self._now())
+        self._wake.set()
         response.success = True
         self._publish_events()
         return response
 
-    def _on_stream_timer(self) -> None:
+    def _stream(self, period: float) -> None:
+        """The stream thread until ``close``: while the runtime has work, it takes the
+        feedback ``FEEDBACK_POLLS_PER_TICK`` times per ``period`` s of the node's clock and
+        ticks once; otherwise it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an
+        input wakes it. A late tick is not made up for: each samples the plan at its time."""
+        clock = self.get_clock()
+        step = Duration(seconds=period / FEEDBACK_POLLS_PER_TICK)
+        due, poll = clock.now(), 0
+        try:
+            while self._streaming:
+                self._wake.clear()      # before the check: a later input sets it again
+                if not self._planner.needs_ticks(self._now()):
+                    self._take_feedback()
+                    self._wake.wait(IDLE_CHECK_PERIOD)
+                    due, poll = clock.now(), 0
+                    continue
+                due = max(due + step, clock.now())
+                if not (clock.sleep_until(due, self.context) and self._streaming):
+                    continue
+                self._take_feedback()
+                poll = (poll + 1) % FEEDBACK_POLLS_PER_TICK
+                if poll == 0:
+                    self._tick()
+        except NotInitializedException:
+            pass                # the context was shut down under it
+        except BaseException as error:  # noqa: BLE001 — raised again in the executor
+            self._stream_failure = error
+            self._stream_failed.trigger()
+
+    def _take_feedback(self) -> None:
+        """Hand every feedback message waiting in the subscription to the runtime."""
+        with self._feedback.handle:
+            while (taken := self._feedback.handle.take_message(
+                    self._feedback.msg_type, self._feedback.raw)) is not None:
+                self._on_feedback(taken[0])
+
+    def _tick(self) -> None:
         for setpoints in self._planner.tick(self._now()):
             self._stream_publisher.publish(conversions.joint_trajectory(setpoints, self._epoch))
         if self._planner.has_news():
             self._publication.trigger()
+
+    def _raise_stream_failure(self) -> None:
+        raise self._stream_failure
 
     def _on_diagnostics_timer(self) -> None:
         now = self._now()
@@ -152,6 +227,7 @@ class PlannerNode(Node):
             self.get_logger().info(f"request {event.request_id} {event.outcome.value}"
                                    + (f": {event.reason}" if event.reason else ""))
 
+
     def _check_parameters(self, parameters) -> SetParametersResult:
         try:
             self._planner.parameters.replace(conversions.parameter_values(parameters))
@@ -166,8 +242,10 @@ class PlannerNode(Node):
 
 def main(args=None) -> int:
     """Run the node until Ctrl-C or SIGTERM; 1 on unusable parameters (no traceback)."""
-    return spin.run_node(NODE_NAME, PlannerNode, lambda: MultiThreadedExecutor(num_threads=3),
-                         args, before_shutdown=PlannerNode.close)
+    sys.setswitchinterval(GIL_SWITCH_INTERVAL)
+    return spin.run_node(NODE_NAME, PlannerNode, lambda: MultiThreadedExecutor(num_threads=2),
+                         args,
+                         before_shutdown=PlannerNode.close)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLe
                      planning_job, start_state)
 from .stop import first_stop
 from .stream import Setpoints, StreamSchedule, sample_segments
-from .supervision import Supervisor
+from .supervision import Supervisor, measurement_time
 from .timeline import STOP, Segment, Timeline
 from .worker import Finished, PlanningWorker, make_executor
 
@@ -140,14 +140,16 @@ class Planner:
                              {"at_rest_time": self._label(at_rest)})
             return f"stopping: at rest in {at_rest - now:.3g} s"
 
-    def feedback(self, names, positions, now: float) -> None:
-        """A measured joint state (names, positions); PlanningError if unusable."""
+    def feedback(self, names, positions, now: float, stamp: float | None = None) -> None:
+        """A measured joint state (names, positions) for clock time ``stamp`` (None:
+        unstamped), arriving ``now``; PlanningError if unusable."""
         with self._lock:
-            segment = self._timeline.segment_at(now)
+            measured = measurement_time(stamp, now)
+            segment = self._timeline.segment_at(measured)
             tracked = segment is not None and segment.request_id is not None \
                 and self._log.is_open(segment.request_id)
-            commanded = segment.state(now)[0] if tracked else None
-            self._supervisor.record(names, positions, now, commanded)
+            commanded = segment.state(measured)[0] if tracked else None
+            self._supervisor.record(names, positions, measured, commanded)
 
     def update_parameters(self, parameters: PlannerParameters) -> None:
         """New values for later requests (joint_names and publish_rate are fixed)."""
@@ -177,6 +179,13 @@ class Planner:
             return [] if message is None else [message]
 
     # ---- outputs ------------------------------------------------------------------------
+
+    def needs_ticks(self, now: float) -> bool:
+        """False while ``tick`` has nothing to do until the next input: no request open,
+        nothing planning, moving or left to stream."""
+        with self._lock:
+            return bool(self._log.open_ids()) or self._worker.busy \
+                or self._timeline.is_moving(now) or self._stream.pending(self._timeline)
 
     def has_news(self) -> bool:
         """True when events or plans wait to be taken."""

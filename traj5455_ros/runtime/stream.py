@@ -49,6 +49,10 @@ class StreamSchedule:
         self._final_sent_for: int | None = None    # timeline version whose rest went out
         self.committed_time = -np.inf   # latest clock time a published first point is for
 
+    def pending(self, timeline: Timeline) -> bool:
+        """True until the final message of the timeline's motion went out."""
+        return timeline.end_time is not None and self._final_sent_for != timeline.version
+
     def setpoints(self, timeline: Timeline, now: float) -> Setpoints | None:
         end = timeline.end_time
         if end is None or self._final_sent_for == timeline.version:

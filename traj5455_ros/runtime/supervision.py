@@ -1,10 +1,13 @@
 """Feedback supervision: is the measured state fresh, and does it follow the plan?
 
 The tracking error is the largest |measured − commanded| position over the joints, the
-commanded position taken at the moment the feedback arrives. It therefore includes the
-servo's lag, which ``max_tracking_error`` must allow for. Feedback older than
-``feedback_timeout`` counts as absent: no tracking check (there is nothing to compare)
-and an idle start does not use it.
+commanded position taken at the time the measurement is for (JointState.header.stamp),
+not when its message is handled: queueing in the middleware and the executor then costs
+nothing. It still includes the servo's lag behind the stream (and the stream's one-period
+lead), which ``max_tracking_error`` must allow for. A stamp of zero (unset) or in the
+future (another clock) cannot be trusted; the arrival time stands in for it, and then
+queueing delay counts too. Feedback older than ``feedback_timeout`` counts as absent: no
+tracking check (there is nothing to compare) and an idle start does not use it.
 """
 
 from __future__ import annotations
@@ -16,6 +19,12 @@ import numpy as np
 from ..core.inputs import as_float_array
 from ..core.errors import PlanningError
 from .request import joint_indices
+
+
+def measurement_time(stamp: float | None, arrival: float) -> float:
+    """The clock time a feedback message is for: its stamp, unless that is unset (None)
+    or later than its ``arrival``."""
+    return arrival if stamp is None or stamp > arrival else stamp
 
 
 class Supervisor:
@@ -30,8 +39,9 @@ class Supervisor:
 
     def record(self, names: Sequence[str], positions: Sequence[float], now: float,
                commanded: np.ndarray | None) -> None:
-        """A feedback message; ``commanded`` (J,) the position commanded now, or None when
-        no motion runs. PlanningError (the message is ignored) for bad names or values."""
+        """A measurement for clock time ``now`` (see ``measurement_time``); ``commanded``
+        (J,) the position commanded then, or None when no motion runs. PlanningError (the
+        message is ignored) for bad names or values."""
         order = joint_indices(names, self.joint_names, "feedback.name", allow_extra=True)
         values = as_float_array(positions, "feedback.position")
         if values.shape != (len(names),):
