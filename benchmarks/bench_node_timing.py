@@ -13,7 +13,10 @@ stream, /diagnostics, joint_states). Then:
   1.2 s into its motion a second request published by this process (the same via
   points, so it starts by turning back); the first must end superseded, the second
   completed, under the default max_tracking_error. The planner's CPU while streaming is
-  taken from these motions.
+  taken from these motions. One more run goes first and is reported apart ("cold"): the
+  worker's first plan includes its process start-up, and the splice lead, which follows
+  the compute times seen, is then long enough to start the second request only after the
+  first motion ends.
 
 Printed: medians and p99 of the stream's period error (from the stamps of consecutive
 ~/joint_trajectory messages: each is stamped with the clock time its tick ran), of the
@@ -238,7 +241,7 @@ def main() -> int:
         from traj5455_ros.runtime.case_file import load_case_file
         from traj5455_ros.runtime.case_request import case_request
         second_request = request_message(case_request(load_case_file(str(CASE))))
-        for _ in range(arguments.runs):
+        for _ in range(arguments.runs + 1):
             seen = len(subscriber.outcomes)
             first = run_send(environment)
             # the second request 1.2 s into the first motion: wait for the stream to start
@@ -259,6 +262,8 @@ def main() -> int:
             streaming_cpu.append((cpu_seconds(planner.pid) - cpu_start)
                                  / (time.monotonic() - motion_start))
             words.append(tuple(final_outcome(subscriber.outcomes, rid) for rid in ids))
+            if words[-1] != ("superseded", "completed") and len(words) > 1:
+                print(f"run {len(words) - 1}: outcomes {subscriber.outcomes[seen:]}", flush=True)
             time.sleep(0.5)
         loop_seconds = time.monotonic() - loop_start
         others_loop = busiest_other_processes(everything, {os.getpid(), planner.pid, gantry.pid},
@@ -276,6 +281,7 @@ def main() -> int:
 
     period_ns = 10_000_000
     diagnostics = np.diff(subscriber.diagnostics)
+    cold, words, streaming_cpu = words[0], words[1:], streaming_cpu[1:]
     completed = words.count(("superseded", "completed"))
     print(f"middleware {rmw}; {os.cpu_count()} cores; load average "
           f"{load_before[0]:.2f} before, {load_after[0]:.2f} after")
@@ -290,7 +296,8 @@ def main() -> int:
     print(f"  reference: joint_states arrival at this subscriber − stamp, ms "
           f"{percentiles(np.asarray(subscriber.state_delays) / 1e9, 1e3)}")
     print(f"closed loop superseded + completed   {completed} of {len(words)}"
-          + ("" if completed == len(words) else f": {words}"))
+          + ("" if completed == len(words) else f": {words}")
+          + f"   (cold first run: {' + '.join(cold)})")
     print(f"gantry CPU over the whole run        {gantry_cpu:.1f} s")
     print(f"other load while idle:   {', '.join(others_idle) or 'none'}")
     print(f"other load in the loop:  {', '.join(others_loop) or 'none'}")

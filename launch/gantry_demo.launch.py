@@ -9,17 +9,23 @@ Parameters come from the package's config/planner.yaml and config/gantry.yaml (o
 files given). The loop is wired here, whatever the files say: the gantry takes the
 planner's joint_names (so the stream's joints always match) and reads the planner's
 stream, and the planner's feedback_topic is the gantry's joint_states.
+
+Both nodes run on ``traj5455_ros.nodes.middleware``'s choice (RMW_IMPLEMENTATION, else
+Cyclone DDS where installed, else Fast DDS) with DDS kept on loopback, unless the
+environment already sets those variables: the demo's loop lives on one machine.
 """
 
 import json
+import os
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from traj5455_ros.nodes import middleware
 from traj5455_ros.runtime.node_parameter_file import load_node_parameters
 
 PACKAGE = "traj5455_ros"
@@ -47,7 +53,11 @@ def _nodes(context):
 
 def generate_launch_description() -> LaunchDescription:
     config = Path(get_package_share_directory(PACKAGE)) / "config"
+    environment = [SetEnvironmentVariable(name, value)
+                   for name, value in middleware.loopback_environment().items()
+                   if name not in os.environ]
     return LaunchDescription([
+        *environment,
         DeclareLaunchArgument("planner_parameters", default_value=str(config / "planner.yaml"),
                               description=f"Parameter file of the {PLANNER} node"),
         DeclareLaunchArgument("gantry_parameters", default_value=str(config / "gantry.yaml"),

@@ -62,7 +62,7 @@ GIL_SWITCH_INTERVAL = 0.0005
 # timing out): inputs wake it at once
 IDLE_CHECK_PERIOD = 0.1
 # feedback is judged within 1/(publish_rate * this) s of its arrival while moving
-FEEDBACK_POLLS_PER_TICK = 2
+FEEDBACK_POLLS_PER_TICK = 4
 # outcomes are events too: a whole burst of requests' (planned, then a final one each)
 _OUTCOME_DEPTH = 2 * conversions.REQUEST_QUEUE_DEPTH
 
