@@ -237,9 +237,9 @@ def main() -> int:
 
         everything = process_cpu()
         loop_start = time.monotonic()
-        from traj5455_ros.nodes.gantry_conversions import request_message
-        from traj5455_ros.runtime.case_file import load_case_file
-        from traj5455_ros.runtime.case_request import case_request
+        from traj5455_ros.nodes.conversions import request_message
+        from traj5455_ros.cases.case_file import load_case_file
+        from traj5455_ros.cases.case_request import case_request
         second_request = request_message(case_request(load_case_file(str(CASE))))
         for _ in range(arguments.runs + 1):
             seen = len(subscriber.outcomes)

@@ -25,8 +25,8 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironment
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from traj5455_ros.cases.node_parameter_file import load_node_parameters
 from traj5455_ros.nodes import middleware
-from traj5455_ros.runtime.node_parameter_file import load_node_parameters
 
 PACKAGE = "traj5455_ros"
 PLANNER, GANTRY = "traj5455_planner", "traj5455_gantry"

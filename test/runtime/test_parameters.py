@@ -7,11 +7,10 @@ import pytest
 import yaml
 
 from readme_tables import readme_table
+from traj5455_ros.common.parameter_schema import ParameterError, ParameterSpec, markdown_table
 from traj5455_ros.core.methods import METHODS
-from traj5455_ros.runtime.parameters import (PLANNER_PARAMETERS, REST_ONLY_METHODS,
-                                             SPECS, SPLICE_METHODS, ParameterError,
-                                             ParameterSpec, PlannerParameters,
-                                             markdown_table)
+from traj5455_ros.runtime.parameters import (PLANNER_PARAMETERS, REST_ONLY_METHODS, SPECS,
+                                             SPLICE_METHODS, PlannerParameters)
 from traj5455_ros.share import config_file
 
 
@@ -76,7 +75,7 @@ def test_markdown_table_renders_any_specs_in_their_order():
 
 
 def test_every_method_is_accepted_and_the_description_says_which_splice():
-    # the methods that impose v, a and j at the start (methods.py, 5455-method.md)
+    # the methods that impose v, a and j at the start (methods.py, docs/method.md)
     assert SPLICE_METHODS == ("5455", "545", "5555", "bspl5j")
     assert REST_ONLY_METHODS == ("434", "445", "spl3j")
     for method in METHODS:

@@ -12,7 +12,7 @@ default, the one the PyPI wheels carry) otherwise.
 
 Loopback: ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` is enough for Fast DDS (tcpdump on the
 external interface saw no packet); Cyclone still advertises the external address with it
-and needs its interface pinned to ``lo`` as well (``docs/ros-notes.md``).
+and needs its interface pinned to ``lo`` as well (``docs/node-design.md``).
 
 Imports no ROS package: the launch files and the test set-up use it before rclpy loads.
 """

@@ -22,14 +22,16 @@ from functools import partial
 
 import numpy as np
 
-from ..core.errors import PlanningError
+from ..common.parameter_schema import ParameterError
+from ..core.errors import InputError, PlanningError
+from ..core.limits import QUANTITIES
+from ..core.stop import first_stop
 from .job import VIA_STOP
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
 from .parameters import SPLICE_METHODS, PlannerParameters
 from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
                      planning_job, start_state)
-from .stop import first_stop
 from .stream import Setpoints, StreamSchedule, sample_segments
 from .supervision import Supervisor, measurement_time
 from .timeline import STOP, Segment, Timeline
@@ -106,7 +108,7 @@ class Planner:
             try:
                 request = validate_request(data, self._parameters.joint_names,
                                            self._parameters.limit_table)
-            except PlanningError as error:
+            except InputError as error:
                 self._record(request_id, Outcome.REJECTED, str(error), now)
                 return request_id
             self._plan(request_id, request, now, attempt=0)
@@ -142,7 +144,7 @@ class Planner:
 
     def feedback(self, names, positions, now: float, stamp: float | None = None) -> None:
         """A measured joint state (names, positions) for clock time ``stamp`` (None:
-        unstamped), arriving ``now``; PlanningError if unusable."""
+        unstamped), arriving ``now``; FeedbackError if unusable."""
         with self._lock:
             measured = measurement_time(stamp, now)
             segment = self._timeline.segment_at(measured)
@@ -156,7 +158,7 @@ class Planner:
         with self._lock:
             if (parameters.joint_names != self._parameters.joint_names
                     or parameters.publish_rate != self._parameters.publish_rate):
-                raise PlanningError("joint_names, publish_rate: fixed after start-up")
+                raise ParameterError("joint_names, publish_rate: fixed after start-up")
             self._parameters = parameters
             self._stream.window_size = parameters.window_size
             self._supervisor.feedback_timeout = parameters.feedback_timeout
@@ -292,7 +294,7 @@ class Planner:
             "compute_time": f"{result.compute_seconds:.4g}", "iterations": str(motion.iterations),
             "status": motion.status, "start": job.start_source, "splice": motion.splice,
             **{f"peak_{name}": _numbers(peak) for name, peak in
-               zip(("velocity", "acceleration", "jerk"), motion.peaks())},
+               zip(QUANTITIES, motion.peaks())},
         }
         reason, level = self._planned_reason(job.start_source, motion.splice)
         if finished.superseded:

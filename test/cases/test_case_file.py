@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from traj5455_ros.core import METHODS
-from traj5455_ros.runtime.case_file import (CASE_KEYS, REPETITIVE_KEYS, Case, CaseFileError,
+from traj5455_ros.cases.case_file import (CASE_KEYS, REPETITIVE_KEYS, Case, CaseFileError,
                                             RepetitiveCase, load_case_file, parse_case)
+from traj5455_ros.core import METHODS
 from traj5455_ros.share import config_file
 
 PAPER_LIMITS = (0.225, 2.4, 2.4)    # m/s, m/s², m/s³ on every axis (the paper's Table 1)
@@ -138,14 +138,15 @@ BAD_DOCUMENTS = {
     "unknown repetitive key": (changed(REPETITIVE, positions=[]), "positions",
                                "allowed: " + ", ".join(REPETITIVE_KEYS)),
     "missing joint_names": (changed(VALID, joint_names=DELETE), "joint_names", "missing"),
-    "empty joint_names": (changed(VALID, joint_names=[]), "joint_names", "non-empty list"),
+    "empty joint_names": (changed(VALID, joint_names=[]), "joint_names", "at least one joint"),
+    "joint_names not a list": (changed(VALID, joint_names="x"), "joint_names", "list of names"),
     "boolean joint name": (changed(VALID, joint_names=["x", True]), "joint_names[1]",
                            "quote"),
     "numeric joint name": (changed(VALID, joint_names=[1, "y"]), "joint_names[0]", "quote"),
     "blank joint name": (changed(VALID, joint_names=["x", " "]), "joint_names[1]",
                          "must not be empty"),
     "repeated joint name": (changed(VALID, joint_names=["x", "x"]), "joint_names",
-                            "repeated: x"),
+                            "'x' is listed twice"),
     "missing positions": (changed(VALID, positions=DELETE), "positions", "missing"),
     "positions not a list": (changed(VALID, positions="0 0"), "positions", "list of via"),
     "too few points": (changed(VALID, positions=[[0, 0]]), "positions", "at least 2"),
