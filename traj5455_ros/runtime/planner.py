@@ -40,7 +40,7 @@ from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
                      planning_job, start_state)
 from .stream import Setpoints, StreamSchedule, grid_time_at_or_after, plan_message
-from .supervision import Supervisor
+from .supervision import Supervisor, measurement_time
 from .timeline import STOP, Segment, Timeline
 from .worker import Finished, PlanningWorker, make_executor
 
@@ -180,18 +180,20 @@ class Planner:
                              {"at_rest_time": self._label(at_rest)})
             return f"stopping: at rest in {at_rest - now:.3g} s"
 
-    def feedback(self, names, positions, now: float) -> None:
-        """A measured joint state (names, positions); FeedbackError if unusable."""
+    def feedback(self, names, positions, now: float, stamp: float | None = None) -> None:
+        """A measured joint state (names, positions) for clock time ``stamp`` (None:
+        unstamped), arriving ``now``; FeedbackError if unusable."""
         with self._lock:
-            segment = self._timeline.segment_at(now)
+            measured = measurement_time(stamp, now)
+            segment = self._timeline.segment_at(measured)
             tracked = segment is not None and segment.request_id is not None \
                 and self._log.is_open(segment.request_id)
-            commanded = segment.state(now)[0] if tracked else None
-            before, age = self._supervisor.measured(now), self._supervisor.age(now)
-            self._supervisor.record(names, positions, now, commanded)
+            commanded = segment.state(measured)[0] if tracked else None
+            before, interval = self._supervisor.measured(now), self._supervisor.age(measured)
+            self._supervisor.record(names, positions, measured, commanded)
             # the measured velocity, for a stop that starts where the robot is
-            self._measured_velocity = None if before is None or not age else \
-                (self._supervisor.measured(now) - before) / age
+            self._measured_velocity = None if before is None or not interval or interval < 0 \
+                else (self._supervisor.measured(now) - before) / interval
 
     def update_parameters(self, parameters: PlannerParameters) -> None:
         """New values for later requests (joint_names and publish_rate are fixed)."""
@@ -223,6 +225,13 @@ class Planner:
             return [] if message is None else [message]
 
     # ---- outputs ------------------------------------------------------------------------
+
+    def needs_ticks(self, now: float) -> bool:
+        """False while ``tick`` has nothing to do until the next input: no request open,
+        nothing planning, moving or left to stream."""
+        with self._lock:
+            return bool(self._log.open_ids()) or self._worker.busy \
+                or self._timeline.is_moving(now) or self._stream.pending(self._timeline)
 
     def has_news(self) -> bool:
         """True when events or plans wait to be taken."""

@@ -78,6 +78,10 @@ class StreamSchedule:
         # of a window when the next message is late, so nothing sent may be replaced
         self.committed_time = -np.inf
 
+    def pending(self, timeline: Timeline) -> bool:
+        """True until the final message of the timeline's motion went out."""
+        return timeline.end_time is not None and self._final_sent_for != timeline.version
+
     def setpoints(self, timeline: Timeline, now: float) -> Setpoints | None:
         end = timeline.end_time
         if end is None or self._final_sent_for == timeline.version:
