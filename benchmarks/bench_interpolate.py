@@ -17,7 +17,7 @@ import numpy as np
 from traj5455_ros.core import interpolate
 from traj5455_ros.core.assembly import System
 from traj5455_ros.core.methods import get_method
-from traj5455_ros.core.optimization import single_blas_thread
+from traj5455_ros.core.timing import single_blas_thread
 
 DENSE_LIMIT = 1000
 

@@ -16,7 +16,7 @@ import argparse
 import numpy as np
 
 from traj5455_ros.core import Limits
-from traj5455_ros.core.optimization import plan_min_time
+from traj5455_ros.core.timing import plan_min_time
 from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.share import config_file
 

@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from traj5455_ros.core import Limits, interpolate, plan_min_time
-from traj5455_ros.core.optimization import single_blas_thread
+from traj5455_ros.core.timing import single_blas_thread
 
 LIMITS = (0.225, 2.4, 2.4)
 BINDING = 1 - 1e-6

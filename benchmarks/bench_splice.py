@@ -31,7 +31,7 @@ import time
 import numpy as np
 
 from traj5455_ros.core import BoundaryState, plan_min_time
-from traj5455_ros.core.optimization import single_blas_thread
+from traj5455_ros.core.timing import single_blas_thread
 from traj5455_ros.runtime.job import DIRECT, VIA_STOP, run_job
 from traj5455_ros.runtime.parameters import PlannerParameters
 from traj5455_ros.runtime.request import Request

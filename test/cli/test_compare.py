@@ -11,7 +11,7 @@ from traj5455_ros.cli import main
 from traj5455_ros.cli.arguments import DEFAULT_METHODS
 from traj5455_ros.cli.compare import ROWS
 from traj5455_ros.core import trajectory_metrics
-from traj5455_ros.core.optimization import plan_min_time
+from traj5455_ros.core.timing import plan_min_time
 from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.share import config_file
 

@@ -12,10 +12,10 @@ from scipy.optimize import minimize
 
 from traj5455_ros.core import (METHODS, BoundaryState, InfeasibleError, Limits, PlanningError,
                                interpolate, plan_min_time)
-from traj5455_ros.core import optimization
+from traj5455_ros.core.timing import feasibility, slsqp, starts
 from traj5455_ros.core.assembly import System
 from traj5455_ros.core.costs import make_cost
-from traj5455_ros.core.optimization import (FEASIBILITY_TOLERANCE, TRIVIAL_SEGMENT_DURATION,
+from traj5455_ros.core.timing import (FEASIBILITY_TOLERANCE, TRIVIAL_SEGMENT_DURATION,
                                             TimingPoint, TimingProblem)
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
@@ -271,9 +271,9 @@ def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeyp
     points = rng.uniform(-0.5, 0.5, (60, 2))
     problem = TimingProblem(METHODS["5455"], points, PAPER.per_joint(2), np.zeros((3, 2)),
                             np.zeros((3, 2)), make_cost("time", {}))
-    assert optimization._ConstraintSlots(problem).ids is not None     # the subset is in use
+    assert slsqp._ConstraintSlots(problem).ids is not None     # the subset is in use
     subset = plan_min_time(points, PAPER)
-    monkeypatch.setattr(optimization, "_MIN_SLOTS", 10**6)            # every constraint
+    monkeypatch.setattr(slsqp, "_MIN_SLOTS", 10**6)            # every constraint
     full = plan_min_time(points, PAPER)
     assert_valid_plan(subset, points)
     assert subset.total_time == pytest.approx(full.total_time, rel=1e-4)
@@ -388,7 +388,7 @@ def test_negligible_displacements_plan_like_no_motion(points, start):
 
 
 def test_the_motion_tolerance_is_what_the_limits_cover_in_a_nanosecond():
-    tolerance = optimization.motion_tolerance(PAPER.per_joint(1))[0]
+    tolerance = starts.motion_tolerance(PAPER.per_joint(1))[0]
     assert tolerance == pytest.approx(min(0.225e-9, 2.4e-18, 2.4e-27))    # V τ, A τ², J τ³
     assert plan_min_time([0.0, 0.5 * tolerance], PAPER).status == "trivial"
     # just above it a joint moves; such short rest-to-rest motions are jerk-bound, whose
@@ -415,11 +415,11 @@ def test_a_slightly_infeasible_timing_is_scaled_back_inside(ends, free_cycle_sta
     on_limits = TimingPoint(problem, plan.durations)
     if free_cycle_state:    # some moving cycle state, timing scaled onto the limits
         moving = TimingPoint(problem, plan.durations, np.full((3, 2), 0.01))
-        on_limits = optimization.scaled(moving, optimization.rest_scale(moving.ratios))
+        on_limits = feasibility.scaled(moving, feasibility.rest_scale(moving.ratios))
     assert on_limits.max_ratio == pytest.approx(1, abs=1e-7)
-    squeezed = optimization.scaled(on_limits, 1 - 1e-5)
+    squeezed = feasibility.scaled(on_limits, 1 - 1e-5)
     assert not squeezed.feasible
-    restored = optimization._feasible_step(squeezed)
+    restored = feasibility.feasible_step(squeezed)
     assert restored.feasible
     assert restored.max_ratio >= 1 - 1e-6                    # no more time than needed
     assert abs(restored.objective / squeezed.objective - 1) <= 2e-5

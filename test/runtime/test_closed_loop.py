@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from traj5455_ros.core.optimization import plan_min_time
+from traj5455_ros.core.timing import plan_min_time
 from traj5455_ros.runtime.case_file import load_case_file, parse_case
 from traj5455_ros.runtime.case_request import case_request
 from traj5455_ros.runtime.closed_loop import SETTLE_TIME, ClosedLoopError, InlineExecutor, \

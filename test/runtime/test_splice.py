@@ -9,7 +9,7 @@ import pytest
 
 from traj5455_ros.core import BoundaryState, interpolate
 from traj5455_ros.core.errors import InfeasibleError, PlanningError
-from traj5455_ros.core.optimization import plan_min_time
+from traj5455_ros.core.timing import plan_min_time
 from traj5455_ros.runtime.job import DIRECT, VIA_STOP, run_job
 from traj5455_ros.runtime.parameters import PlannerParameters
 from traj5455_ros.runtime.request import Request

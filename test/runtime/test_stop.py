@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from traj5455_ros.core import BoundaryState, Limits, interpolate
 from traj5455_ros.core.errors import InfeasibleError
-from traj5455_ros.core.optimization import plan_min_time
+from traj5455_ros.core.timing import plan_min_time
 from traj5455_ros.runtime.stop import at_rest, first_stop, plan_stop, smoothest_stop
 
 LIMITS = np.array([[0.225] * 3, [2.4] * 3, [2.4] * 3])

@@ -6,7 +6,7 @@ from .interpolation import interpolate
 from .limits import Limits, check_limits
 from .methods import METHODS
 from .metrics import TrajectoryMetrics, trajectory_metrics
-from .optimization import Plan, plan_min_time
+from .timing import Plan, plan_min_time
 from .repetitive import RepetitivePlan, plan_repetitive
 from .trajectory import Peaks, Trajectory
 

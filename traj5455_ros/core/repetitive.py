@@ -24,8 +24,8 @@ from .errors import InfeasibleError, PlanningError
 from .interpolation import check_points
 from .limits import Limits
 from .methods import get_method
-from .optimization import (TRIVIAL_SEGMENT_DURATION, Plan, TimingPoint, TimingProblem,
-                           optimize_timing, plan_min_time, single_blas_thread)
+from .timing import (TRIVIAL_SEGMENT_DURATION, Plan, TimingPoint, TimingProblem,
+                     optimize_timing, plan_min_time, single_blas_thread)
 from .trajectory import Trajectory
 
 # Junction points must coincide to this, relative to the size of the motion.

@@ -24,7 +24,7 @@ from ..core.boundary import BoundaryState
 from ..core.errors import InfeasibleError, PlanningError
 from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
-from ..core.optimization import FEASIBILITY_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.timing import FEASIBILITY_TOLERANCE, plan_min_time, single_blas_thread
 from ..core.trajectory import Trajectory
 from .stop import plan_stop
 from .timeline import MOTION, STOP

@@ -25,7 +25,7 @@ from ..core.boundary import BoundaryState
 from ..core.costs import make_cost
 from ..core.errors import InfeasibleError
 from ..core.interpolation import interpolate
-from ..core.optimization import FEASIBILITY_TOLERANCE
+from ..core.timing import FEASIBILITY_TOLERANCE
 from ..core.trajectory import Trajectory
 
 STOP_METHOD = "5455"    # with two via points: imposes v, a, j at both ends

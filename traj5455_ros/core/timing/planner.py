@@ -1,0 +1,120 @@
+"""``plan_min_time``: the fastest timing of a method's trajectory within per-joint limits.
+
+The measured advice of 5455-method.md is followed: scaled objective, chord-length start
+scaled in closed form onto the limits, one BLAS thread, several starts when the boundary
+state is not rest.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..boundary import BoundaryState
+from ..costs import make_cost
+from ..errors import InfeasibleError, PlanningError
+from ..inputs import as_durations
+from ..interpolation import boundary_derivatives, check_points
+from ..limits import Limits
+from ..methods import get_method
+from ..trajectory import Trajectory
+from .blas import single_blas_thread
+from .feasibility import check_boundary_feasible, feasible_step, infeasible_message
+from .model import TimingPoint, TimingProblem
+from .slsqp import solve_slsqp
+from .starts import chord_timing, displacements, starting_points
+
+# every piece well defined for a streamer while costing nothing noticeable.
+TRIVIAL_SEGMENT_DURATION = 1e-3
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned trajectory and how the planner got there.
+
+    ``status``: "optimal" (SLSQP converged), "not_converged" (stopped early; the plan is
+    still within the limits), or "trivial" (no motion: any timing is exact).
+    ``cost`` is the cost's name and ``objective`` its value at ``durations``.
+    """
+
+    trajectory: Trajectory
+    durations: np.ndarray       # (N-1,) seconds
+    total_time: float
+    iterations: int
+    compute_seconds: float
+    status: str
+    method: str
+    cost: str
+    objective: float
+
+
+def optimize_timing(problem: TimingProblem, context: str = "limits",
+                    initial: np.ndarray | None = None) -> tuple[TimingPoint, int, bool]:
+    """The best feasible point over all starts: (point, SLSQP iterations, converged).
+
+    ``initial`` (S,): durations to start from as well, if they are feasible; the result
+    is then never worse by the cost than they are.
+    """
+    # a free cycle state starts at rest
+    state = np.zeros_like(problem.limits) if problem.free_cycle_state else None
+    shape = TimingPoint(problem, chord_timing(problem.points, problem.limits), state)
+    starts, least = starting_points(problem, shape,
+                            None if initial is None else TimingPoint(problem, initial, state))
+    found, iterations = [], 0
+    for start in starts:
+        run = solve_slsqp(problem, start)
+        iterations += run.iterations
+        least = min([least, run.point], key=lambda p: p.max_ratio)
+        # SLSQP may stop a hair outside the limits: step back inside, or fall back on
+        # the best feasible point it evaluated (the start itself, at worst)
+        candidates = [p for p in (feasible_step(run.point), run.best_feasible) if p]
+        if candidates:
+            found.append((min(candidates, key=lambda p: p.objective), run.converged))
+    if not found:
+        raise InfeasibleError(infeasible_message(least, context))
+    point, converged = min(found, key=lambda pair: pair[0].objective)
+    return point, iterations, converged
+
+
+def plan_min_time(positions, limits: Limits, method: str = "5455",
+                  start: BoundaryState = BoundaryState(), end: BoundaryState = BoundaryState(),
+                  cost: str = "time", *, initial_durations: np.ndarray | None = None,
+                  **cost_options) -> Plan:
+    """The timing of ``method`` through ``positions`` that minimizes ``cost`` within ``limits``.
+
+    positions: (N, J) or (N,) via points. ``cost``: "time" (Σh), "time_jerk"
+    (time_weight·Σh + jerk_weight·∫‖jerk‖² dt) or "time_energy" (acceleration instead of
+    jerk, weight ``energy_weight``); weights default to 1. ``initial_durations`` (N-1,)
+    positive seconds, optional: a timing to start from as well (e.g. the running plan's
+    remaining one when splicing); if it is within the limits the plan is never worse by
+    ``cost``, otherwise it is ignored. A joint displacement below ``motion_tolerance``
+    counts as no motion. The returned trajectory's exact peaks are within the limits.
+    Raises PlanningError for bad input and InfeasibleError, naming the joint and the
+    quantity, when no timing satisfies the limits.
+    """
+    clock = time.perf_counter()
+    spec = get_method(method)
+    points = check_points(positions)
+    if not isinstance(limits, Limits):
+        raise PlanningError(f"limits: must be a Limits, got {type(limits).__name__}")
+    table = limits.per_joint(points.shape[1])
+    start_state, end_state = boundary_derivatives(spec, points.shape[1], start, end)
+    objective = make_cost(cost, cost_options)
+    initial = None if initial_durations is None else \
+        as_durations(initial_durations, len(points) - 1, "initial_durations")
+    check_boundary_feasible(start_state, end_state, table)
+    problem = TimingProblem(spec, points, table, start_state, end_state, objective)
+    with single_blas_thread():
+        if problem.at_rest and not displacements(points, table).any():
+            point = TimingPoint(problem, np.full(problem.num_segments, TRIVIAL_SEGMENT_DURATION))
+            iterations, status = 0, "trivial"
+        else:
+            point, iterations, converged = optimize_timing(problem, initial=initial)
+            status = "optimal" if converged else "not_converged"
+    trajectory = point.trajectory()
+    return Plan(trajectory=trajectory, durations=trajectory.durations,
+                total_time=trajectory.duration, iterations=iterations,
+                compute_seconds=time.perf_counter() - clock, status=status,
+                method=spec.name, cost=objective.name, objective=point.objective)

@@ -1,0 +1,125 @@
+"""SLSQP over log durations: the full optimizer, for every method.
+
+Its QP is dense (O(n³) per iteration), so it is the reference and the driver for short
+sequences and for methods whose response does not decay along the path (5455's −1 mode
+couples every segment to every other). On long sequences SLSQP sees only the largest
+ratios (``_ConstraintSlots``): its QP grows as constraints × variables², and that subset
+gave the same optimum at a fraction of the cost.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .model import TimingPoint, TimingProblem
+
+# SLSQP stops when the scaled objective changes by less than this between iterations.
+_FTOL = 1e-7
+# Iteration cap: a fixed part plus a part per variable (converging runs took up to
+# ~3.6 per variable on jerk-bound sequences; beyond the cap SLSQP only crawls along a
+# switch of the binding peak, within ~1e-5 of its final value).
+_BASE_ITERATIONS, _ITERATIONS_PER_VARIABLE = 100, 3
+# From a start outside the limits, the runs that got inside took at most 38 iterations
+# (p99 23, of 159 in scans of splices), while some hopeless ones ran to the full cap.
+_INFEASIBLE_START_ITERATIONS = 50
+# On long sequences SLSQP sees only this many of the largest peak ratios (see
+# _ConstraintSlots): per duration variable, and at least.
+_SLOTS_PER_VARIABLE = 1.5
+_MIN_SLOTS = 60
+
+
+class _ConstraintSlots:
+    """Which peak constraints SLSQP sees: all, or on long sequences the ``size`` largest
+    ratios of the current point.
+
+    SLSQP needs a fixed number of constraints; "the k-th largest ratio ≤ 1" for every slot
+    is the same feasible set as all ratios ≤ 1, at a fraction of the QP's size (it grows
+    as constraints × variables²) and of the adjoint solves. A constraint keeps its slot
+    while it stays among the largest, so the multipliers SLSQP carries stay attached to
+    the same constraint; only near-inactive slots change hands.
+    """
+
+    def __init__(self, problem: TimingProblem):
+        total = problem.num_constraints
+        self.size = max(_MIN_SLOTS, int(_SLOTS_PER_VARIABLE * problem.num_segments))
+        # slots pay off only where they leave out most constraints
+        self.ids = None if 2 * self.size >= total else np.zeros(0, dtype=int)
+        self.all = np.arange(total)
+
+    def of(self, point: TimingPoint) -> np.ndarray:
+        if point.constraint_ids is None:
+            point.constraint_ids = self.all if self.ids is None else self._assign(point.ratios)
+        return point.constraint_ids
+
+    def _assign(self, ratios: np.ndarray) -> np.ndarray:
+        flat = ratios.ravel()
+        top = np.argpartition(-flat, self.size - 1)[:self.size]
+        if not len(self.ids):
+            self.ids = np.sort(top)
+            return self.ids
+        kept = np.isin(self.ids, top)
+        entering = top[~np.isin(top, self.ids)]
+        ids = self.ids.copy()
+        ids[~kept] = entering
+        self.ids = ids
+        return ids
+
+
+@dataclass
+class _Run:
+    point: TimingPoint                  # where SLSQP stopped, maybe a hair outside the limits
+    best_feasible: TimingPoint | None   # the lowest-cost evaluated point within them
+    iterations: int
+    converged: bool
+
+
+def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
+    cap = _BASE_ITERATIONS + _ITERATIONS_PER_VARIABLE * num_variables
+    return cap if start.feasible else min(cap, _INFEASIBLE_START_ITERATIONS)
+
+
+def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> _Run:
+    """SLSQP from ``start``, keeping the best feasible point it evaluated on the way."""
+    scale = start.objective
+    slots = _ConstraintSlots(problem)
+    best: list[TimingPoint] = []
+    newest: dict[bytes, TimingPoint] = {}   # SLSQP asks for values, then gradients, there
+
+    def visit(z) -> TimingPoint:
+        key = z.tobytes()
+        if key in newest:
+            return newest[key]
+        newest.clear()
+        point = newest[key] = problem.point(z)
+        if point.feasible and (not best or point.objective < best[0].objective):
+            best[:] = [point]
+        return point
+
+    def objective(z):
+        return visit(z).objective / scale
+
+    def objective_gradient(z):
+        point = visit(z)
+        return problem.objective_gradient(point, slots.of(point)) / scale
+
+    def constraints(z):
+        point = visit(z)
+        return 1.0 - point.ratios.ravel()[slots.of(point)]
+
+    def constraint_jacobian(z):
+        point = visit(z)
+        return -problem.constraint_jacobian(point, slots.of(point))
+
+    z0 = problem.variables(start)
+    result = minimize(objective, z0, jac=objective_gradient,
+                      method="SLSQP", bounds=problem.bounds(start),
+                      constraints={"type": "ineq", "fun": constraints,
+                                   "jac": constraint_jacobian},
+                      options={"maxiter": _iteration_cap(start, len(z0)),
+                               "ftol": _FTOL})
+    return _Run(visit(result.x), best[0] if best else None, int(result.nit),
+                bool(result.success))
+
