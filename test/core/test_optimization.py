@@ -15,8 +15,8 @@ from traj5455_ros.core import (METHODS, BoundaryState, InfeasibleError, Limits, 
 from traj5455_ros.core.timing import feasibility, slsqp, starts
 from traj5455_ros.core.assembly import System
 from traj5455_ros.core.costs import make_cost
-from traj5455_ros.core.timing import (FEASIBILITY_TOLERANCE, TRIVIAL_SEGMENT_DURATION,
-                                            TimingPoint, TimingProblem)
+from traj5455_ros.core.timing import (FEASIBILITY_TOLERANCE, GIVEN_TIMING_TOLERANCE,
+                                      TRIVIAL_SEGMENT_DURATION, TimingPoint, TimingProblem)
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
 # The guarantee: exact peaks within the limits to this relative precision.
@@ -318,7 +318,7 @@ def test_replanning_the_rest_of_a_plan_from_its_state_is_no_slower(running, via,
     # must be at least as fast; where the layout is the same (5455 splits its segments on
     # three via points) it reproduces the running plan itself
     continuation = interpolate(points, durations, start=start)
-    assert peak_ratios(continuation).max() <= 1 + FEASIBILITY_TOLERANCE
+    assert peak_ratios(continuation).max() <= 1 + GIVEN_TIMING_TOLERANCE
     if len(points) != 3:
         times = np.linspace(0.0, continuation.duration, 41)
         np.testing.assert_allclose(continuation.evaluate(times),
@@ -345,14 +345,15 @@ def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_point
     # here; it may not be on a different piece layout (5455 and 5555 split the segments
     # of two or three via points), where the remaining state can admit no timing at all.
     assume(peak_ratios(interpolate(remaining, durations, method, start)).max()
-           <= 1 + FEASIBILITY_TOLERANCE)
+           <= 1 + GIVEN_TIMING_TOLERANCE)
     plan = plan_min_time(remaining, PAPER, method, start)
     assert_valid_plan(plan, remaining, state[1:], 0 * state[1:])
     # the warm start adds a start to the same ones: never slower than either
     warm = plan_min_time(remaining, PAPER, method, start, initial_durations=durations)
     assert_valid_plan(warm, remaining, state[1:], 0 * state[1:])
     assert warm.total_time <= plan.total_time
-    assert warm.total_time <= durations.sum() * (1 + 1e-12)
+    # (moved exactly onto the limits if round-off left it a hair outside)
+    assert warm.total_time <= durations.sum() * (1 + 1e-8)
 
 
 def test_a_feasible_initial_timing_is_one_more_start_and_an_infeasible_one_is_ignored():

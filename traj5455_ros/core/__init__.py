@@ -6,10 +6,10 @@ from .interpolation import interpolate
 from .limits import Limits, check_limits
 from .methods import METHODS
 from .metrics import TrajectoryMetrics, trajectory_metrics
-from .timing import Plan, plan_min_time
+from .timing import Plan, PlanningAbandoned, Progress, plan_min_time
 from .repetitive import RepetitivePlan, plan_repetitive
 from .trajectory import Peaks, Trajectory
 
 __all__ = ["BoundaryState", "InfeasibleError", "Limits", "check_limits", "METHODS", "Peaks", "PlanningError",
            "Trajectory", "interpolate", "TrajectoryMetrics", "trajectory_metrics",
-           "Plan", "plan_min_time", "RepetitivePlan", "plan_repetitive"]
+           "Plan", "PlanningAbandoned", "Progress", "plan_min_time", "RepetitivePlan", "plan_repetitive"]

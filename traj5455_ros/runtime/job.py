@@ -24,7 +24,7 @@ from ..core.boundary import BoundaryState
 from ..core.errors import InfeasibleError, PlanningError
 from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
-from ..core.timing import FEASIBILITY_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.timing import GIVEN_TIMING_TOLERANCE, plan_min_time, single_blas_thread
 from ..core.trajectory import Trajectory
 from .stop import plan_stop
 from .timeline import MOTION, STOP
@@ -101,7 +101,7 @@ def run_job(job: PlanningJob) -> JobResult:
 def _user_timing(job: PlanningJob) -> Trajectory:
     trajectory = interpolate(job.positions, job.durations, job.method, job.start, job.end)
     ratios = trajectory.peaks().as_array() / job.limits
-    if ratios.max() > 1 + FEASIBILITY_TOLERANCE:
+    if ratios.max() > 1 + GIVEN_TIMING_TOLERANCE:
         order, joint = np.unravel_index(np.argmax(ratios), ratios.shape)
         name = QUANTITIES[order]
         raise InfeasibleError(

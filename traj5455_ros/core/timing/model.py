@@ -14,6 +14,7 @@ factorization (``System.duration_gradients``).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -24,10 +25,15 @@ from ..errors import PlanningError
 from ..methods import Method
 from ..peaks import piece_peaks
 from ..trajectory import Trajectory
+from .progress import Watch
 
 # Accepted excess of an exact peak over its limit, relative: far below any physical
 # meaning, far above the rounding of the peaks themselves.
 FEASIBILITY_TOLERANCE = 1e-12
+# A timing the caller gives (``initial_durations``, a user's timing) counts as within the
+# limits up to this relative excess: what re-interpolating a running plan from its state
+# at a splice time adds by round-off (seen: 8e-12 … 7e-11).
+GIVEN_TIMING_TOLERANCE = 1e-9
 # The peak ratio of a timing too extreme to solve: far outside the limits, still finite.
 _UNSOLVED_RATIO = 1e6
 # Derivative orders of the limits: velocity, acceleration, jerk.
@@ -41,6 +47,7 @@ def solve_timing(problem: "TimingProblem", durations: np.ndarray, start: np.ndar
     """The factored system and the coefficients (P, W, J) of one timing, or None when it
     is too extreme to solve (a wild trial step may overflow), which counts as far outside
     the limits."""
+    problem.watch.check()
     try:
         with np.errstate(all="ignore"):
             system = System(problem.layout, durations)
@@ -184,8 +191,10 @@ class TimingProblem:
 
     def __init__(self, method: Method, points: np.ndarray, limits: np.ndarray,
                  start: np.ndarray, end: np.ndarray, cost: Cost,
-                 free_cycle_state: bool = False, state_bound: float = 1.0):
+                 free_cycle_state: bool = False, state_bound: float = 1.0,
+                 watch: Watch | None = None):
         self.method = method
+        self.watch = watch or Watch()
         self.points = points
         self.num_points, self.num_joints = points.shape
         self.num_segments = self.num_points - 1
@@ -240,3 +249,13 @@ class TimingProblem:
                                                    * self.limits.T[joint])
         return np.hstack([by_duration, by_state.reshape(len(ids), -1)])
 
+
+
+@dataclass
+class Run:
+    """One solver run from one start."""
+
+    point: TimingPoint                  # where the solver stopped, maybe a hair outside the limits
+    best_feasible: TimingPoint | None   # the lowest-cost evaluated point within them
+    iterations: int
+    converged: bool

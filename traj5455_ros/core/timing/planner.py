@@ -18,16 +18,22 @@ from ..errors import InfeasibleError, PlanningError
 from ..inputs import as_durations
 from ..interpolation import boundary_derivatives, check_points
 from ..limits import Limits
+from ..assembly import W
 from ..methods import get_method
 from ..trajectory import Trajectory
 from .blas import single_blas_thread
 from .feasibility import check_boundary_feasible, feasible_step, infeasible_message
-from .model import TimingPoint, TimingProblem
-from .slsqp import solve_slsqp
+from .model import GIVEN_TIMING_TOLERANCE, TimingPoint, TimingProblem
+from .progress import Watch
+from .slp import DECAYING_METHODS, slp_applies, solve_slp
+from .slsqp import slsqp_constraint_count, solve_slsqp
 from .starts import chord_timing, displacements, starting_points
 
 # every piece well defined for a streamer while costing nothing noticeable.
 TRIVIAL_SEGMENT_DURATION = 1e-3
+# Plans whose dense Jacobian (SLSQP's) would need more memory than this are refused up
+# front rather than failing with MemoryError after minutes.
+PLANNING_MEMORY_BOUND = 4 * 2 ** 30
 
 
 @dataclass(frozen=True)
@@ -50,21 +56,51 @@ class Plan:
     objective: float
 
 
-def optimize_timing(problem: TimingProblem, context: str = "limits",
-                    initial: np.ndarray | None = None) -> tuple[TimingPoint, int, bool]:
-    """The best feasible point over all starts: (point, SLSQP iterations, converged).
+def dense_jacobian_bytes(problem: TimingProblem) -> int:
+    """Memory of SLSQP's dense Jacobian and its adjoint solves: constraints × pieces."""
+    pieces = problem.layout.num_pieces
+    constraints = slsqp_constraint_count(problem)
+    return 8 * constraints * ((2 * W + 6) * pieces + problem.num_segments)
 
-    ``initial`` (S,): durations to start from as well, if they are feasible; the result
-    is then never worse by the cost than they are.
+
+def check_memory(problem: TimingProblem) -> None:
+    """PlanningError up front when the plan would need more than PLANNING_MEMORY_BOUND."""
+    if slp_applies(problem):
+        return      # linear in N (banded Jacobian in bounded chunks)
+    need = dense_jacobian_bytes(problem)
+    if need > PLANNING_MEMORY_BOUND:
+        hint = ("; method '5555' plans long paths in memory linear in N"
+                if problem.method.name not in DECAYING_METHODS else "")
+        raise PlanningError(
+            f"positions: {problem.num_points} via points need about {need / 2**30:.3g} GiB "
+            f"to plan with method {problem.method.name!r} and cost {problem.cost.name!r}, "
+            f"above the bound of {PLANNING_MEMORY_BOUND / 2**30:g} GiB{hint}")
+
+
+def optimize_timing(problem: TimingProblem, context: str = "limits",
+                    initial: np.ndarray | None = None, solver=None
+                    ) -> tuple[TimingPoint, int, bool]:
+    """The best feasible point over all starts: (point, solver iterations, converged).
+
+    ``initial`` (S,): durations to start from as well, if they are within the limits up to
+    GIVEN_TIMING_TOLERANCE (then moved exactly inside); the result is then never worse by
+    the cost than they are. ``solver``: ``solve_slp`` or ``solve_slsqp``; by default SLP
+    where it applies (``slp_applies``), else SLSQP (the full optimizer, also the
+    benchmarks' reference).
     """
     # a free cycle state starts at rest
     state = np.zeros_like(problem.limits) if problem.free_cycle_state else None
     shape = TimingPoint(problem, chord_timing(problem.points, problem.limits), state)
-    starts, least = starting_points(problem, shape,
-                            None if initial is None else TimingPoint(problem, initial, state))
+    given = None
+    if initial is not None:
+        given = TimingPoint(problem, initial, state)
+        # a timing within the limits but for round-off is moved onto them, not ignored
+        given = feasible_step(given) if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None
+    starts, least = starting_points(problem, shape, given)
+    solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
     found, iterations = [], 0
     for start in starts:
-        run = solve_slsqp(problem, start)
+        run = solve(problem, start)
         iterations += run.iterations
         least = min([least, run.point], key=lambda p: p.max_ratio)
         # SLSQP may stop a hair outside the limits: step back inside, or fall back on
@@ -81,6 +117,7 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
 def plan_min_time(positions, limits: Limits, method: str = "5455",
                   start: BoundaryState = BoundaryState(), end: BoundaryState = BoundaryState(),
                   cost: str = "time", *, initial_durations: np.ndarray | None = None,
+                  progress=None, max_compute_time: float | None = None,
                   **cost_options) -> Plan:
     """The timing of ``method`` through ``positions`` that minimizes ``cost`` within ``limits``.
 
@@ -88,11 +125,18 @@ def plan_min_time(positions, limits: Limits, method: str = "5455",
     (time_weight·Σh + jerk_weight·∫‖jerk‖² dt) or "time_energy" (acceleration instead of
     jerk, weight ``energy_weight``); weights default to 1. ``initial_durations`` (N-1,)
     positive seconds, optional: a timing to start from as well (e.g. the running plan's
-    remaining one when splicing); if it is within the limits the plan is never worse by
+    remaining one when splicing); if it is within the limits (up to round-off,
+    GIVEN_TIMING_TOLERANCE, then moved exactly onto them) the plan is never worse by
     ``cost``, otherwise it is ignored. A joint displacement below ``motion_tolerance``
     counts as no motion. The returned trajectory's exact peaks are within the limits.
-    Raises PlanningError for bad input and InfeasibleError, naming the joint and the
-    quantity, when no timing satisfies the limits.
+
+    ``progress``: called with a ``Progress`` (iteration, objective, violation, elapsed)
+    after every solver iteration; returning True abandons the plan. ``max_compute_time``
+    (s): past it the plan is abandoned at the next evaluation. Either raises
+    PlanningAbandoned (a PlanningError naming ``progress`` or ``max_compute_time``).
+    Raises PlanningError for bad input (also, up front, for a plan that would need more
+    than PLANNING_MEMORY_BOUND) and InfeasibleError, naming the joint and the quantity,
+    when no timing satisfies the limits.
     """
     clock = time.perf_counter()
     spec = get_method(method)
@@ -105,10 +149,17 @@ def plan_min_time(positions, limits: Limits, method: str = "5455",
     initial = None if initial_durations is None else \
         as_durations(initial_durations, len(points) - 1, "initial_durations")
     check_boundary_feasible(start_state, end_state, table)
-    problem = TimingProblem(spec, points, table, start_state, end_state, objective)
+    problem = TimingProblem(spec, points, table, start_state, end_state, objective,
+                            watch=Watch(progress, max_compute_time))
+    if max_compute_time is not None and not max_compute_time > 0:
+        raise PlanningError(f"max_compute_time: must be a positive number of seconds, got "
+                            f"{max_compute_time!r}")
+    check_memory(problem)
     with single_blas_thread():
         if problem.at_rest and not displacements(points, table).any():
             point = TimingPoint(problem, np.full(problem.num_segments, TRIVIAL_SEGMENT_DURATION))
+            # round-off motion between equal points can still exceed a tiny limit
+            point = feasible_step(point) or point
             iterations, status = 0, "trivial"
         else:
             point, iterations, converged = optimize_timing(problem, initial=initial)

@@ -9,12 +9,10 @@ gave the same optimum at a fraction of the cost.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.optimize import minimize
 
-from .model import TimingPoint, TimingProblem
+from .model import Run, TimingPoint, TimingProblem
 
 # SLSQP stops when the scaled objective changes by less than this between iterations.
 _FTOL = 1e-7
@@ -29,6 +27,12 @@ _INFEASIBLE_START_ITERATIONS = 50
 # _ConstraintSlots): per duration variable, and at least.
 _SLOTS_PER_VARIABLE = 1.5
 _MIN_SLOTS = 60
+
+
+def slsqp_constraint_count(problem: TimingProblem) -> int:
+    """How many peak constraints SLSQP sees (see _ConstraintSlots)."""
+    slots = _ConstraintSlots(problem)
+    return problem.num_constraints if slots.ids is None else slots.size
 
 
 class _ConstraintSlots:
@@ -68,20 +72,12 @@ class _ConstraintSlots:
         return ids
 
 
-@dataclass
-class _Run:
-    point: TimingPoint                  # where SLSQP stopped, maybe a hair outside the limits
-    best_feasible: TimingPoint | None   # the lowest-cost evaluated point within them
-    iterations: int
-    converged: bool
-
-
 def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
     cap = _BASE_ITERATIONS + _ITERATIONS_PER_VARIABLE * num_variables
     return cap if start.feasible else min(cap, _INFEASIBLE_START_ITERATIONS)
 
 
-def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> _Run:
+def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
     """SLSQP from ``start``, keeping the best feasible point it evaluated on the way."""
     scale = start.objective
     slots = _ConstraintSlots(problem)
@@ -120,6 +116,6 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> _Run:
                                    "jac": constraint_jacobian},
                       options={"maxiter": _iteration_cap(start, len(z0)),
                                "ftol": _FTOL})
-    return _Run(visit(result.x), best[0] if best else None, int(result.nit),
+    return Run(visit(result.x), best[0] if best else None, int(result.nit),
                 bool(result.success))
 

@@ -1,0 +1,143 @@
+"""Sequential linear programming with a trust region, on a sparse constraint Jacobian.
+
+Minimum-time solutions are typically vertices (as many active peaks as durations), where
+the linear model steps straight to the optimum of its active set and converges like
+Newton's method. Each iteration solves one LP with HiGHS (``linprog(method="highs")`` on
+scipy.sparse): minimize the linearized total time inside a box of half-width Δ in log
+durations, with every peak ratio that can come near its limit inside the box linearized
+to ≤ 1 and elastic (slack at a price ``_PENALTY``, so the LP is never infeasible and an
+infeasible start works its way in). The merit is the scaled cost plus ``_PENALTY`` times
+the total excess of the exact peaks; Δ grows after good steps and shrinks after poor ones.
+
+From rest, every trial is scaled in closed form onto the limits (``rest_scale``), so
+every iterate is feasible and exactly on its tightest limit. The cost per iteration is
+one interpolation, one exact-peak pass, one banded Jacobian (``banded.py``) and one
+sparse LP: linear in N for methods whose response decays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.sparse import eye as sparse_eye, hstack
+
+from .banded import banded_ratio_jacobian
+from .feasibility import rest_scale, scaled
+from .model import ORDERS, Run, TimingPoint, TimingProblem
+
+# Methods whose interpolation response decays along the path fast enough that the band
+# below holds the Jacobian to 1e-8 relative (measured on random walks; 5455, 545 and 445
+# carry modes that do not decay, and get the exact Jacobian).
+DECAYING_METHODS = frozenset({"434", "5555", "bspl5j", "spl3j"})
+BAND = 20
+# From this many segments on SLP plans those methods (see slp_applies); SLSQP's dense QP
+# took 23 s at 400 via points and 538 s at 1000.
+SLP_FROM_SEGMENTS = 300
+# Price of one unit of peak-ratio excess against the scaled cost (≈ 1 at the start):
+# far above any multiplier of a ratio constraint, so the merit is an exact penalty.
+_PENALTY = 100.0
+# Trust region in log duration: initial, largest, and the smallest before giving up.
+_RADIUS, _MAX_RADIUS, _MIN_RADIUS = 0.1, 0.5, 1e-10
+# A ratio takes part in the LP when a step to the edge of the box could bring it to the
+# limit: order m scales as h^-m, with this much room for a non-uniform step.
+_REACH = 2.0
+# Stop when the model predicts less decrease of the scaled merit than this per unit of
+# radius (a first-order measure: a radius shrunk by rejected steps alone is no optimum).
+_TOLERANCE = 1e-7
+_ACCEPT, _EXPAND = 0.1, 0.75
+_MAX_ITERATIONS = 200
+
+
+def slp_applies(problem: TimingProblem) -> bool:
+    """SLP serves long paths of the decaying methods with the time cost over durations
+    alone. Below SLP_FROM_SEGMENTS SLSQP was faster and reached optima up to 1 % lower
+    (SLP stalls where a piece's peak switches between two candidates of equal height);
+    the integral costs (curved objective, not at a vertex), a free cycle state and the
+    methods without a band stay with SLSQP."""
+    return (problem.cost.name == "time" and not problem.free_cycle_state
+            and problem.method.name in DECAYING_METHODS
+            and problem.num_segments >= SLP_FROM_SEGMENTS)
+
+
+def jacobian_band(problem: TimingProblem) -> int:
+    if problem.method.name in DECAYING_METHODS:
+        return min(BAND, problem.num_segments)
+    return problem.num_segments
+
+
+def _on_limits(point: TimingPoint) -> TimingPoint:
+    """From rest: the uniformly scaled point exactly on its tightest limit."""
+    if not point.problem.at_rest or point.system is None:
+        return point
+    factor = rest_scale(point.ratios)
+    for _ in range(4):      # a few ulps more if rounding left the peak a hair above
+        candidate = scaled(point, factor)
+        if candidate.feasible:
+            return candidate
+        factor *= 1 + 1e-12
+    return point
+
+
+def _merit(point: TimingPoint, scale: float) -> float:
+    return point.objective / scale + _PENALTY * float(np.maximum(point.ratios - 1, 0).sum())
+
+
+def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
+    """Trust-region SLP from ``start``, keeping the best feasible point on the way."""
+    scale = start.objective
+    band = jacobian_band(problem)
+    point = _on_limits(start)
+    best = point if point.feasible else None
+    radius, merit = _RADIUS, _merit(point, scale)
+    order = np.repeat(ORDERS, point.ratios[0].size)
+    iterations, converged = 0, False
+    while iterations < _MAX_ITERATIONS:
+        iterations += 1
+        ratios = point.ratios.ravel()
+        ids = np.flatnonzero(ratios * np.exp(_REACH * order * radius) >= 1)
+        z = problem.variables(point)
+        step, predicted = _lp_step(point, ids, band, radius, scale)
+        problem.watch.iteration(point.objective, point.max_ratio)
+        if predicted <= _TOLERANCE * radius:
+            converged = True
+            break
+        trial = _on_limits(problem.point(z + step))
+        trial_merit = _merit(trial, scale)
+        quality = (merit - trial_merit) / predicted
+        if quality >= _ACCEPT:
+            point, merit = trial, trial_merit
+            if point.feasible and (best is None or point.objective < best.objective):
+                best = point
+            if quality >= _EXPAND and np.abs(step).max() >= 0.99 * radius:
+                radius = min(2 * radius, _MAX_RADIUS)
+        else:
+            radius = 0.25 * np.abs(step).max()
+        if radius < _MIN_RADIUS:
+            break
+    return Run(point, best, iterations, converged)
+
+
+def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, radius: float, scale: float
+             ) -> tuple[np.ndarray, float]:
+    """The LP step (S,) in log durations and the decrease of the merit it predicts."""
+    segments = point.problem.num_segments
+    gradient = point.durations / scale          # d Σh / d log h, scaled
+    ratios = point.ratios.ravel()[ids]
+    excess = float(np.maximum(point.ratios - 1, 0).sum())
+    if len(ids):
+        jacobian = banded_ratio_jacobian(point, ids, band)
+        # slacks: ratio + J d − s ≤ 1, s ≥ 0, priced at _PENALTY
+        matrix = hstack([jacobian, -sparse_eye(len(ids))], format="csr")
+        cost = np.concatenate([gradient, np.full(len(ids), _PENALTY)])
+        bounds = np.concatenate([np.tile([-radius, radius], (segments, 1)),
+                                 np.tile([0.0, np.inf], (len(ids), 1))])
+        result = linprog(cost, A_ub=matrix, b_ub=1 - ratios, bounds=bounds, method="highs")
+        if result.status != 0:
+            return np.zeros(segments), 0.0
+        step, model = result.x[:segments], float(result.fun)
+    else:       # nothing near its limit: the box alone
+        step = np.full(segments, -radius)
+        model = float(gradient @ step)
+    # the merit's model: cost change plus the excess left in the slacks, against the
+    # excess now (constraints outside the LP are assumed to stay within)
+    return step, _PENALTY * excess - model
