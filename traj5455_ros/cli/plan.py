@@ -71,10 +71,37 @@ class PlannedCase:
     phases: list[dict] = field(default_factory=list)
 
 
+class ProgressBar:
+    """Solver progress on stderr, shown only once a plan has taken over a second."""
+
+    _AFTER, _EVERY = 1.0, 0.1       # s
+
+    def __init__(self):
+        self.shown_at = None
+
+    def __enter__(self):
+        return self
+
+    def update(self, progress) -> None:
+        if progress.elapsed < self._AFTER or (
+                self.shown_at is not None and progress.elapsed - self.shown_at < self._EVERY):
+            return
+        self.shown_at = progress.elapsed
+        sys.stderr.write(f"\rplanning: iteration {progress.iteration}, cost "
+                         f"{progress.objective:.6g}, limit excess {max(progress.violation, 0):.1e}, "
+                         f"{progress.elapsed:.1f} s ")
+        sys.stderr.flush()
+
+    def __exit__(self, *exc) -> None:
+        if self.shown_at is not None:
+            sys.stderr.write("\n")
+
+
 def plan_case(case: Case | RepetitiveCase, method: str, cost: str) -> PlannedCase:
     if isinstance(case, Case):
-        plan = plan_min_time(case.positions, case.limits, method, case.start, case.end,
-                             cost=cost)
+        with ProgressBar() as bar:
+            plan = plan_min_time(case.positions, case.limits, method, case.start, case.end,
+                                 cost=cost, progress=bar.update)
         return PlannedCase(plan.trajectory, plan.method, plan.cost, plan.compute_seconds,
                            plan.iterations, plan.status)
     if cost != "time":

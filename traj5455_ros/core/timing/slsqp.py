@@ -109,8 +109,12 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
         point = visit(z)
         return -problem.constraint_jacobian(point, slots.of(point))
 
+    def report(z):
+        point = visit(z)
+        problem.watch.iteration(point.objective, point.max_ratio)
+
     z0 = problem.variables(start)
-    result = minimize(objective, z0, jac=objective_gradient,
+    result = minimize(objective, z0, jac=objective_gradient, callback=report,
                       method="SLSQP", bounds=problem.bounds(start),
                       constraints={"type": "ineq", "fun": constraints,
                                    "jac": constraint_jacobian},

@@ -1,0 +1,93 @@
+"""Minimum time on long random-walk paths: our planner, the full SLSQP reference, TOPP-RA.
+
+    python3 benchmarks/bench_scale.py [--sizes 50 100 200 400 1000] [--method 5555] [--joints 6]
+
+The path of issue 11: steps N(0, 0.05) rad per joint, limits v 2-3, a 8-12, j 40-60 per
+joint (seed 0). Columns: our compute time and Σh; the SLSQP reference (the full optimizer,
+``optimize_timing(solver=solve_slsqp)``) where N ≤ --reference-up-to, and our Σh over it;
+TOPP-RA 0.6 (v + a only, 2N grid points, when installed) and our time over its time; the
+largest exact peak / limit of our plan. One BLAS thread; one run per size (minutes at
+N = 1000 otherwise), all in the same run so machine load is shared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+
+import numpy as np
+
+from traj5455_ros.core import Limits, check_limits, plan_min_time
+from traj5455_ros.core.costs import make_cost
+from traj5455_ros.core.methods import METHODS
+from traj5455_ros.core.timing import TimingProblem, optimize_timing, single_blas_thread
+from traj5455_ros.core.timing.slsqp import solve_slsqp
+
+
+def random_walk(num_points: int, joints: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.normal(0, 0.05, (num_points, joints)), axis=0)
+    return points, Limits(rng.uniform(2, 3, joints), rng.uniform(8, 12, joints),
+                          rng.uniform(40, 60, joints))
+
+
+def toppra_seconds(points: np.ndarray, limits: Limits) -> float | None:
+    try:
+        import toppra
+        import toppra.algorithm as algorithm
+        import toppra.constraint as constraint
+    except ImportError:
+        return None
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    table = limits.per_joint(points.shape[1])
+    began = time.perf_counter()
+    path = toppra.SplineInterpolator(np.linspace(0, 1, len(points)), points)
+    bounds = [constraint.JointVelocityConstraint(np.stack([-table[0], table[0]], axis=1)),
+              constraint.JointAccelerationConstraint(np.stack([-table[1], table[1]], axis=1))]
+    algorithm.TOPPRA(bounds, path, gridpoints=np.linspace(0, 1, 2 * len(points)),
+                     parametrizer="ParametrizeConstAccel").compute_trajectory()
+    return time.perf_counter() - began
+
+
+def reference(points: np.ndarray, limits: Limits, method: str) -> tuple[float, float]:
+    rest = np.zeros((3, points.shape[1]))
+    problem = TimingProblem(METHODS[method], points, limits.per_joint(points.shape[1]), rest,
+                            rest, make_cost("time", {}))
+    began = time.perf_counter()
+    point, _, _ = optimize_timing(problem, solver=solve_slsqp)
+    return time.perf_counter() - began, point.objective
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[50, 100, 200, 400, 1000])
+    parser.add_argument("--method", default="5555")
+    parser.add_argument("--joints", type=int, default=6)
+    parser.add_argument("--reference-up-to", type=int, default=200)
+    args = parser.parse_args()
+    print(f"{'N':>5} {'ours s':>8} {'Σh s':>9} {'ref s':>8} {'Σh/ref':>8} "
+          f"{'toppra s':>9} {'ours/tp':>8} {'peak/lim':>9}")
+    first = None
+    with single_blas_thread():
+        for size in args.sizes:
+            points, limits = random_walk(size, args.joints)
+            began = time.perf_counter()
+            plan = plan_min_time(points, limits, args.method)
+            ours = time.perf_counter() - began
+            first = first or (size, ours)
+            row = f"{size:>5} {ours:>8.2f} {plan.total_time:>9.3f} "
+            if size <= args.reference_up_to:
+                seconds, objective = reference(points, limits, args.method)
+                row += f"{seconds:>8.2f} {plan.total_time / objective:>8.4f} "
+            else:
+                row += f"{'-':>8} {'-':>8} "
+            topp = toppra_seconds(points, limits)
+            row += (f"{topp:>9.3f} {ours / topp:>8.2f} " if topp else f"{'-':>9} {'-':>8} ")
+            row += f"{check_limits(plan.trajectory, limits).max():>9.6f}"
+            print(row, flush=True)
+    print(f"\ntime(N) / time({first[0]}) follows from the 'ours s' column.")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,136 @@
+"""The optimizer's parts beside SLSQP: the compressed banded Jacobian against the exact
+adjoint one, the sparse SLP against SLSQP, progress and abandonment, the memory bound,
+given timings within round-off, and trivial plans within tiny limits."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, PlanningError,
+                               check_limits, plan_min_time)
+from traj5455_ros.core.costs import make_cost
+from traj5455_ros.core.methods import METHODS
+from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
+from traj5455_ros.core.timing.banded import banded_ratio_jacobian
+from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
+from traj5455_ros.core.timing.slp import BAND, DECAYING_METHODS, solve_slp
+from traj5455_ros.core.timing.slsqp import solve_slsqp
+from traj5455_ros.core.timing.starts import chord_timing
+
+PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
+
+
+def random_walk(rng, num_points, num_joints):
+    """The issue's long path: steps N(0, 0.05) rad, v 2-3, a 8-12, j 40-60."""
+    points = np.cumsum(rng.normal(0, 0.05, (num_points, num_joints)), axis=0)
+    limits = Limits(rng.uniform(2, 3, num_joints), rng.uniform(8, 12, num_joints),
+                    rng.uniform(40, 60, num_joints))
+    return points, limits
+
+
+def problem_of(method, points, limits):
+    rest = np.zeros((3, points.shape[1]))
+    return TimingProblem(METHODS[method], points, limits.per_joint(points.shape[1]), rest,
+                         rest, make_cost("time", {}))
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(3, 70),
+       method=st.sampled_from(sorted(DECAYING_METHODS)))
+def test_the_banded_jacobian_equals_the_exact_adjoint_one(seed, num_points, method):
+    rng = np.random.default_rng(seed)
+    points, limits = random_walk(rng, num_points, 2)
+    problem = problem_of(method, points, limits)
+    # an uneven timing: durations a factor 4 apart
+    durations = chord_timing(points, problem.limits) * rng.uniform(0.5, 2, num_points - 1)
+    point = TimingPoint(problem, durations)
+    ids = np.arange(point.ratios.size)
+    exact = problem.constraint_jacobian(point, ids)
+    banded = banded_ratio_jacobian(point, ids, BAND).toarray()
+    np.testing.assert_allclose(banded, exact, rtol=0, atol=1e-6 * np.abs(exact).max())
+
+
+def test_a_band_as_wide_as_the_path_is_exact_for_any_method():
+    rng = np.random.default_rng(3)
+    points, limits = random_walk(rng, 9, 3)
+    for method in METHODS:
+        problem = problem_of(method, points, limits)
+        point = TimingPoint(problem, chord_timing(points, problem.limits))
+        ids = np.arange(point.ratios.size)
+        np.testing.assert_allclose(banded_ratio_jacobian(point, ids, 8).toarray(),
+                                   problem.constraint_jacobian(point, ids), rtol=1e-12,
+                                   atol=1e-12 * np.abs(point.ratios).max())
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(2, 12),
+       num_joints=st.integers(1, 3), method=st.sampled_from(sorted(DECAYING_METHODS)))
+def test_slp_plans_within_the_limits_near_slsqp(seed, num_points, num_joints, method):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-0.2, 0.2, (num_points, num_joints))
+    runs = {}
+    for solver in (solve_slp, solve_slsqp):
+        point, iterations, _ = optimize_timing(problem_of(method, points, PAPER), solver=solver)
+        runs[solver] = point
+        assert point.max_ratio <= 1 + 1e-12        # the exact peaks, not the band
+        assert point.max_ratio >= 1 - 1e-6         # a limit binds
+    # SLP can stall where a peak switches between two candidates (documented in slp.py)
+    assert runs[solve_slp].objective <= runs[solve_slsqp].objective * 1.02
+
+
+def test_long_paths_plan_with_slp_in_memory_linear_in_n():
+    rng = np.random.default_rng(0)
+    points, limits = random_walk(rng, 320, 1)
+    plan = plan_min_time(points, limits, "5555")
+    assert np.all(check_limits(plan.trajectory, limits) <= 1 + 1e-9)
+    assert check_limits(plan.trajectory, limits).max() >= 1 - 1e-6
+    # the dense alternative would need N² memory: 5455 at 10^5 points is refused up front
+    huge = problem_of("5455", np.zeros((100_000, 6)), Limits(2.5, 10, 50))
+    assert dense_jacobian_bytes(huge) > PLANNING_MEMORY_BOUND
+
+
+def test_a_plan_too_big_for_memory_is_refused_up_front_naming_the_field():
+    points = np.cumsum(np.random.default_rng(1).normal(0, 0.05, (20_000, 6)), axis=0)
+    with pytest.raises(PlanningError, match=r"^positions: 20000 via points need about .* GiB"):
+        plan_min_time(points, Limits(2.5, 10, 50), "5455")
+
+
+def test_progress_reports_every_iteration_and_can_abandon():
+    points = np.random.default_rng(2).uniform(-0.2, 0.2, (8, 3))
+    seen = []
+    plan = plan_min_time(points, PAPER, progress=seen.append)
+    assert [p.iteration for p in seen] == list(range(1, len(seen) + 1))
+    assert len(seen) >= plan.iterations >= 1
+    # SLSQP's last iterate may be a hair outside; the plan is then moved inside
+    assert seen[-1].violation <= 1e-6 and seen[-1].elapsed > 0
+    with pytest.raises(PlanningAbandoned, match=r"^progress: the caller abandoned the plan "
+                                                r"after 3 iterations"):
+        plan_min_time(points, PAPER, progress=lambda p: p.iteration >= 3)
+    with pytest.raises(PlanningAbandoned, match=r"^max_compute_time: planning took longer "
+                                                r"than 1e-06 s"):
+        plan_min_time(points, PAPER, max_compute_time=1e-6)
+    with pytest.raises(PlanningError, match=r"^max_compute_time: must be a positive"):
+        plan_min_time(points, PAPER, max_compute_time=0.0)
+
+
+@pytest.mark.parametrize("excess", [8e-12, 4e-11, 5e-10])
+@pytest.mark.parametrize("moving", [False, True], ids=["rest", "moving"])
+def test_a_given_timing_outside_by_round_off_is_moved_onto_the_limits(excess, moving):
+    points = np.array([[0.0, 0.0], [0.1, 0.05], [-0.05, 0.1], [0.08, 0.0], [0.0, 0.0]])
+    start = BoundaryState(velocity=[0.02, -0.01]) if moving else BoundaryState()
+    plain = plan_min_time(points, PAPER, start=start)
+    # the optimum squeezed so that its tightest peak exceeds the limit by ~excess
+    squeezed = plain.durations * (1 - excess / 3)
+    warm = plan_min_time(points, PAPER, start=start, initial_durations=squeezed)
+    assert check_limits(warm.trajectory, PAPER).max() <= 1 + 1e-12
+    assert warm.total_time <= squeezed.sum() * (1 + 1e-8)
+
+
+def test_a_trivial_plan_stays_within_a_tiny_jerk_limit():
+    # (the problem report: 5 identical points, jerk limit 3.2e-9, reported ratio 1.083)
+    limits = Limits(1e-3, 1e-3, 3.2e-9)
+    for method in METHODS:
+        plan = plan_min_time([[0.3, -0.7, 1.1]] * 5, limits, method)
+        assert plan.status == "trivial"
+        assert check_limits(plan.trajectory, limits).max() <= 1 + 1e-12
