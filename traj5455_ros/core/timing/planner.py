@@ -25,7 +25,7 @@ from .blas import single_blas_thread
 from .feasibility import check_boundary_feasible, feasible_step, infeasible_message
 from .model import GIVEN_TIMING_TOLERANCE, TimingPoint, TimingProblem
 from .progress import Watch
-from .slp import DECAYING_METHODS, slp_applies, solve_slp
+from .slp import DECAYING_METHODS, slp_applies, slp_serves, solve_slp
 from .slsqp import slsqp_constraint_count, solve_slsqp
 from .starts import chord_timing, displacements, starting_points
 
@@ -34,6 +34,9 @@ TRIVIAL_SEGMENT_DURATION = 1e-3
 # Plans whose dense Jacobian (SLSQP's) would need more memory than this are refused up
 # front rather than failing with MemoryError after minutes.
 PLANNING_MEMORY_BOUND = 4 * 2 ** 30
+# A solver's stopping point at most this far outside the limits (relative) is restored
+# by SLP when the closed-form or Newton step cannot.
+_RESTORE_REACH = 1e-3
 
 
 @dataclass(frozen=True)
@@ -106,6 +109,13 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         # SLSQP may stop a hair outside the limits: step back inside, or fall back on
         # the best feasible point it evaluated (the start itself, at worst)
         candidates = [p for p in (feasible_step(run.point), run.best_feasible) if p]
+        if not candidates and run.point.max_ratio <= 1 + _RESTORE_REACH and slp_serves(problem):
+            # next to a millisecond segment one Newton step can miss; the elastic LP steps
+            # of SLP find the way in (SLSQP's stopping point differed by 1e-7 between
+            # scipy 1.11 and 1.17 there, inside in one and a hair outside in the other)
+            restored = solve_slp(problem, run.point)
+            iterations += restored.iterations
+            candidates = [p for p in (restored.best_feasible,) if p]
         if candidates:
             found.append((min(candidates, key=lambda p: p.objective), run.converged))
     if not found:

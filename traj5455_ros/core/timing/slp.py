@@ -42,10 +42,26 @@ _RADIUS, _MAX_RADIUS, _MIN_RADIUS = 0.1, 0.5, 1e-10
 # limit: order m scales as h^-m, with this much room for a non-uniform step.
 _REACH = 2.0
 # Stop when the model predicts less decrease of the scaled merit than this per unit of
-# radius (a first-order measure: a radius shrunk by rejected steps alone is no optimum).
+# radius (a first-order measure: a radius shrunk by rejected steps alone is no optimum),
+# or when the merit fell by less than _STALL over the last _STALL_ITERATIONS: where a
+# piece's peak switches between two candidates (a kink) the steps shrink without end
+# for changes of ~1e-6 relative.
 _TOLERANCE = 1e-7
+_STALL, _STALL_ITERATIONS = 1e-7, 6
 _ACCEPT, _EXPAND = 0.1, 0.75
+# Linearized ratios aim this far inside the limits from a moving state, and HiGHS holds
+# the LP's rows to a tenth of it (its default 1e-7 left steps that only halved a 1e-8
+# excess next to a millisecond segment).
+_MARGIN = 1e-9
+_HIGHS_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
 _MAX_ITERATIONS = 200
+
+
+def slp_serves(problem: TimingProblem) -> bool:
+    """SLP can optimize this problem: the time cost over durations alone (the integral
+    costs have a curved objective whose optima are no vertices; a free cycle state is
+    SLSQP's)."""
+    return problem.cost.name == "time" and not problem.free_cycle_state
 
 
 def slp_applies(problem: TimingProblem) -> bool:
@@ -54,8 +70,7 @@ def slp_applies(problem: TimingProblem) -> bool:
     (SLP stalls where a piece's peak switches between two candidates of equal height);
     the integral costs (curved objective, not at a vertex), a free cycle state and the
     methods without a band stay with SLSQP."""
-    return (problem.cost.name == "time" and not problem.free_cycle_state
-            and problem.method.name in DECAYING_METHODS
+    return (slp_serves(problem) and problem.method.name in DECAYING_METHODS
             and problem.num_segments >= SLP_FROM_SEGMENTS)
 
 
@@ -91,8 +106,13 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
     radius, merit = _RADIUS, _merit(point, scale)
     order = np.repeat(ORDERS, point.ratios[0].size)
     iterations, converged = 0, False
+    history = [merit]
     while iterations < _MAX_ITERATIONS:
         iterations += 1
+        if len(history) > _STALL_ITERATIONS and \
+                history[-_STALL_ITERATIONS - 1] - merit <= _STALL * abs(merit):
+            converged = point.feasible
+            break
         ratios = point.ratios.ravel()
         ids = np.flatnonzero(ratios * np.exp(_REACH * order * radius) >= 1)
         z = problem.variables(point)
@@ -112,6 +132,7 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
                 radius = min(2 * radius, _MAX_RADIUS)
         else:
             radius = 0.25 * np.abs(step).max()
+        history.append(merit)
         if radius < _MIN_RADIUS:
             break
     return Run(point, best, iterations, converged)
@@ -131,7 +152,10 @@ def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, radius: float, scal
         cost = np.concatenate([gradient, np.full(len(ids), _PENALTY)])
         bounds = np.concatenate([np.tile([-radius, radius], (segments, 1)),
                                  np.tile([0.0, np.inf], (len(ids), 1))])
-        result = linprog(cost, A_ub=matrix, b_ub=1 - ratios, bounds=bounds, method="highs")
+        # from a moving state nothing scales onto the limits afterwards: aim a margin inside
+        margin = 0.0 if point.problem.at_rest else _MARGIN
+        result = linprog(cost, A_ub=matrix, b_ub=1 - margin - ratios, bounds=bounds,
+                         method="highs", options=_HIGHS_OPTIONS)
         if result.status != 0:
             return np.zeros(segments), 0.0
         step, model = result.x[:segments], float(result.fun)
