@@ -15,7 +15,9 @@ from scipy.optimize import minimize
 from .model import Run, TimingPoint, TimingProblem
 
 # SLSQP stops when the scaled objective changes by less than this between iterations.
-_FTOL = 1e-7
+# At 1e-7 scipy 1.11's and 1.17's SLSQP (rewritten in 1.16) stopped 1.6e-6 apart on a
+# 100-point path; at 1e-8 they agree to 1e-8, for 10-20 % more iterations.
+_FTOL = 1e-8
 # Iteration cap: a fixed part plus a part per variable (converging runs took up to
 # ~3.6 per variable on jerk-bound sequences; beyond the cap SLSQP only crawls along a
 # switch of the binding peak, within ~1e-5 of its final value).
