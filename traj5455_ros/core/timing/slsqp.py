@@ -14,10 +14,11 @@ from scipy.optimize import minimize
 
 from .model import Run, TimingPoint, TimingProblem
 
-# SLSQP stops when the scaled objective changes by less than this between iterations.
-# At 1e-7 scipy 1.11's and 1.17's SLSQP (rewritten in 1.16) stopped 1.6e-6 apart on a
-# 100-point path; at 1e-8 they agree to 1e-8, for 10-20 % more iterations.
-_FTOL = 1e-8
+# SLSQP stops when the scaled objective changes by less than _FTOL between iterations,
+# _LONG_FTOL from _LONG_VARIABLES on. scipy 1.11's and 1.17's SLSQP (rewritten in 1.16)
+# stopped within 5e-10 of each other on paper-size cases at 1e-7, but 1.6e-6 apart on a
+# 100-point path, where 1e-8 brings them within 1e-8 for 10-20 % more iterations.
+_FTOL, _LONG_FTOL, _LONG_VARIABLES = 1e-7, 1e-8, 50
 # Iteration cap: a fixed part plus a part per variable (converging runs took up to
 # ~3.6 per variable on jerk-bound sequences; beyond the cap SLSQP only crawls along a
 # switch of the binding peak, within ~1e-5 of its final value).
@@ -121,7 +122,7 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
                       constraints={"type": "ineq", "fun": constraints,
                                    "jac": constraint_jacobian},
                       options={"maxiter": _iteration_cap(start, len(z0)),
-                               "ftol": _FTOL})
+                               "ftol": _FTOL if len(z0) < _LONG_VARIABLES else _LONG_FTOL})
     return Run(visit(result.x), best[0] if best else None, int(result.nit),
                 bool(result.success))
 
