@@ -30,9 +30,11 @@ from .model import ORDERS, Run, TimingPoint, TimingProblem
 # carry modes that do not decay, and get the exact Jacobian).
 DECAYING_METHODS = frozenset({"434", "5555", "bspl5j", "spl3j"})
 BAND = 20
-# From this many segments on SLP plans those methods (see slp_applies); SLSQP's dense QP
-# took 23 s at 400 via points and 538 s at 1000.
-SLP_FROM_SEGMENTS = 300
+# From this many segments on SLP plans those methods (see slp_applies). On 6-joint
+# random walks at 100 points the two took about as long (SLP 0.6/0.4 s, SLSQP 0.35/0.7 s
+# for 5555/bspl5j), at 200 SLP half as long; SLSQP's dense QP took 23 s at 400 points
+# and 538 s at 1000.
+SLP_FROM_SEGMENTS = 150
 # Price of one unit of peak-ratio excess against the scaled cost (≈ 1 at the start):
 # far above any multiplier of a ratio constraint, so the merit is an exact penalty.
 _PENALTY = 100.0
@@ -43,11 +45,13 @@ _RADIUS, _MAX_RADIUS, _MIN_RADIUS = 0.1, 0.5, 1e-10
 _REACH = 2.0
 # Stop when the model predicts less decrease of the scaled merit than this per unit of
 # radius (a first-order measure: a radius shrunk by rejected steps alone is no optimum),
-# or when the merit fell by less than _STALL over the last _STALL_ITERATIONS: where a
-# piece's peak switches between two candidates (a kink) the steps shrink without end
-# for changes of ~1e-6 relative.
+# or when the merit fell by less than _STALL (relative) over the last _STALL_ITERATIONS:
+# near an optimum that is no vertex the LP steps zigzag at a fixed small radius, gaining
+# ~1e-6 per iteration (200 points: 60 more iterations for the last 2e-5).
 _TOLERANCE = 1e-7
-_STALL, _STALL_ITERATIONS = 1e-7, 6
+_STALL, _STALL_ITERATIONS = 2e-5, 5
+# Rounds of per-segment scaling before the first LP (see _segment_scaling).
+_SCALING_ROUNDS = 10
 _ACCEPT, _EXPAND = 0.1, 0.75
 # Linearized ratios aim this far inside the limits from a moving state, and HiGHS holds
 # the LP's rows to a tenth of it (its default 1e-7 left steps that only halved a 1e-8
@@ -65,11 +69,8 @@ def slp_serves(problem: TimingProblem) -> bool:
 
 
 def slp_applies(problem: TimingProblem) -> bool:
-    """SLP serves long paths of the decaying methods with the time cost over durations
-    alone. Below SLP_FROM_SEGMENTS SLSQP was faster and reached optima up to 1 % lower
-    (SLP stalls where a piece's peak switches between two candidates of equal height);
-    the integral costs (curved objective, not at a vertex), a free cycle state and the
-    methods without a band stay with SLSQP."""
+    """SLP plans long paths (from SLP_FROM_SEGMENTS) of the methods with a band; SLSQP
+    the shorter ones, the other methods, the integral costs and a free cycle state."""
     return (slp_serves(problem) and problem.method.name in DECAYING_METHODS
             and problem.num_segments >= SLP_FROM_SEGMENTS)
 
@@ -93,6 +94,29 @@ def _on_limits(point: TimingPoint) -> TimingPoint:
     return point
 
 
+def _segment_scaling(point: TimingPoint) -> TimingPoint:
+    """From rest: the best of a few rounds of scaling each segment by its own pieces'
+    time factor (ratio^(1/m), velocity 1/h, acceleration 1/h², jerk 1/h³), each round
+    scaled back onto the limits.
+
+    It brings the chord start within a few per cent of the optimum at the cost of one
+    evaluation per round, and into the basin SLSQP finds: from the chord start itself SLP
+    stopped 0.9-1.2 % higher on random walks of 50-200 points, from here within 2e-6.
+    """
+    problem = point.problem
+    best = point
+    for _ in range(_SCALING_ROUNDS):
+        factors = (point.ratios ** (1.0 / ORDERS)[:, None, None]).max(axis=(0, 2))
+        per_segment = np.zeros(problem.num_segments)
+        np.maximum.at(per_segment, problem.layout.segment, factors)
+        if not np.all(per_segment > 0):
+            break
+        point = _on_limits(TimingPoint(problem, point.durations * per_segment))
+        if point.feasible and point.objective < best.objective:
+            best = point
+    return best
+
+
 def _merit(point: TimingPoint, scale: float) -> float:
     return point.objective / scale + _PENALTY * float(np.maximum(point.ratios - 1, 0).sum())
 
@@ -102,6 +126,8 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
     scale = start.objective
     band = jacobian_band(problem)
     point = _on_limits(start)
+    if problem.at_rest and point.feasible:
+        point = _segment_scaling(point)
     best = point if point.feasible else None
     radius, merit = _RADIUS, _merit(point, scale)
     order = np.repeat(ORDERS, point.ratios[0].size)
