@@ -14,7 +14,7 @@ from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
 from traj5455_ros.core.timing.banded import banded_ratio_jacobian
 from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
-from traj5455_ros.core.timing.slp import BAND, DECAYING_METHODS, solve_slp
+from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
 
@@ -47,7 +47,7 @@ def test_the_banded_jacobian_equals_the_exact_adjoint_one(seed, num_points, meth
     point = TimingPoint(problem, durations)
     ids = np.arange(point.ratios.size)
     exact = problem.constraint_jacobian(point, ids)
-    banded = banded_ratio_jacobian(point, ids, BAND).toarray()
+    banded = banded_ratio_jacobian(point, ids, 20).toarray()       # 0.43^20 ≈ 5e-8
     np.testing.assert_allclose(banded, exact, rtol=0, atol=1e-6 * np.abs(exact).max())
 
 
@@ -63,8 +63,8 @@ def test_a_band_as_wide_as_the_path_is_exact_for_any_method():
                                    atol=1e-12 * np.abs(point.ratios).max())
 
 
-@settings(max_examples=8, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(2, 12),
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(2, 20),
        num_joints=st.integers(1, 3), method=st.sampled_from(sorted(DECAYING_METHODS)))
 def test_slp_plans_within_the_limits_near_slsqp(seed, num_points, num_joints, method):
     rng = np.random.default_rng(seed)
@@ -75,8 +75,8 @@ def test_slp_plans_within_the_limits_near_slsqp(seed, num_points, num_joints, me
         runs[solver] = point
         assert point.max_ratio <= 1 + 1e-12        # the exact peaks, not the band
         assert point.max_ratio >= 1 - 1e-6         # a limit binds
-    # SLP can stall where a peak switches between two candidates (documented in slp.py)
-    assert runs[solve_slp].objective <= runs[solve_slsqp].objective * 1.02
+    # the same optimum as the full optimizer, within the 0.5 %
+    assert runs[solve_slp].objective <= runs[solve_slsqp].objective * 1.005
 
 
 def test_long_paths_plan_with_slp_in_memory_linear_in_n():

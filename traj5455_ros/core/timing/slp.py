@@ -25,11 +25,12 @@ from .banded import banded_ratio_jacobian
 from .feasibility import rest_scale, scaled
 from .model import ORDERS, Run, TimingPoint, TimingProblem
 
-# Methods whose interpolation response decays along the path fast enough that the band
-# below holds the Jacobian to 1e-8 relative (measured on random walks; 5455, 545 and 445
-# carry modes that do not decay, and get the exact Jacobian).
+# Methods whose interpolation response decays along the path: a band of 20 segments
+# holds their Jacobian to 1e-8 relative, of 12 to ~1e-4 (measured on random walks; 5455,
+# 545 and 445 carry modes that do not decay, and get the exact Jacobian). The LP only
+# needs a model good enough to step on, and 12 takes 40 % fewer solves than 20.
 DECAYING_METHODS = frozenset({"434", "5555", "bspl5j", "spl3j"})
-BAND = 20
+BAND = 12
 # From this many segments on SLP plans those methods (see slp_applies). On 6-joint
 # random walks at 100 points the two took about as long (SLP 0.6/0.4 s, SLSQP 0.35/0.7 s
 # for 5555/bspl5j), at 200 SLP half as long; SLSQP's dense QP took 23 s at 400 points
@@ -173,11 +174,14 @@ def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, radius: float, scal
     excess = float(np.maximum(point.ratios - 1, 0).sum())
     if len(ids):
         jacobian = banded_ratio_jacobian(point, ids, band)
-        # slacks: ratio + J d − s ≤ 1, s ≥ 0, priced at _PENALTY
-        matrix = hstack([jacobian, -sparse_eye(len(ids))], format="csr")
-        cost = np.concatenate([gradient, np.full(len(ids), _PENALTY)])
+        # outside the limits, slacks: ratio + J d − s ≤ 1, s ≥ 0, priced at _PENALTY (a
+        # point inside needs none, d = 0 is feasible, and they doubled HiGHS's time)
+        elastic = len(ids) if excess > 0 else 0
+        matrix = hstack([jacobian, -sparse_eye(elastic)], format="csr") if elastic \
+            else jacobian.tocsr()
+        cost = np.concatenate([gradient, np.full(elastic, _PENALTY)])
         bounds = np.concatenate([np.tile([-radius, radius], (segments, 1)),
-                                 np.tile([0.0, np.inf], (len(ids), 1))])
+                                 np.tile([0.0, np.inf], (elastic, 1))])
         # from a moving state nothing scales onto the limits afterwards: aim a margin inside
         margin = 0.0 if point.problem.at_rest else _MARGIN
         result = linprog(cost, A_ub=matrix, b_ub=1 - margin - ratios, bounds=bounds,
