@@ -3,7 +3,7 @@
     python3 benchmarks/bench_scale.py [--sizes 50 100 200 400 1000] [--method 5555] [--joints 6]
 
 The path of issue 11: steps N(0, 0.05) rad per joint, limits v 2-3, a 8-12, j 40-60 per
-joint (seed 0). Columns: our compute time and Σh; the SLSQP reference (the full optimizer,
+joint (seed 0). Columns: our compute time, solver iterations and Σh; the SLSQP reference (the full optimizer,
 ``optimize_timing(solver=solve_slsqp)``) where N ≤ --reference-up-to, and our Σh over it;
 TOPP-RA 0.6 (v + a only, 2N grid points, when installed) and our time over its time; the
 largest exact peak / limit of our plan. One BLAS thread; one run per size (minutes at
@@ -66,7 +66,7 @@ def main() -> None:
     parser.add_argument("--joints", type=int, default=6)
     parser.add_argument("--reference-up-to", type=int, default=200)
     args = parser.parse_args()
-    print(f"{'N':>5} {'ours s':>8} {'Σh s':>9} {'ref s':>8} {'Σh/ref':>8} "
+    print(f"{'N':>5} {'ours s':>8} {'iter':>5} {'Σh s':>9} {'ref s':>8} {'Σh/ref':>9} "
           f"{'toppra s':>9} {'ours/tp':>8} {'peak/lim':>9}")
     first = None
     with single_blas_thread():
@@ -76,12 +76,12 @@ def main() -> None:
             plan = plan_min_time(points, limits, args.method)
             ours = time.perf_counter() - began
             first = first or (size, ours)
-            row = f"{size:>5} {ours:>8.2f} {plan.total_time:>9.3f} "
+            row = f"{size:>5} {ours:>8.2f} {plan.iterations:>5} {plan.total_time:>9.3f} "
             if size <= args.reference_up_to:
                 seconds, objective = reference(points, limits, args.method)
-                row += f"{seconds:>8.2f} {plan.total_time / objective:>8.4f} "
+                row += f"{seconds:>8.2f} {plan.total_time / objective:>9.6f} "
             else:
-                row += f"{'-':>8} {'-':>8} "
+                row += f"{'-':>8} {'-':>9} "
             topp = toppra_seconds(points, limits)
             row += (f"{topp:>9.3f} {ours / topp:>8.2f} " if topp else f"{'-':>9} {'-':>8} ")
             row += f"{check_limits(plan.trajectory, limits).max():>9.6f}"
