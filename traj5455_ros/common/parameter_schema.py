@@ -14,8 +14,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from ..core.errors import InputError
 
-class ParameterError(ValueError):
+
+class ParameterError(InputError):
     """A parameter value that cannot be used; the message names the parameter."""
 
 
@@ -92,6 +94,12 @@ def checked_values(specs: Mapping[str, ParameterSpec], values: Mapping[str, obje
     if unknown:
         raise ParameterError(f"{unknown[0]}: not a parameter of the {node}")
     return {name: spec.check(values.get(name, spec.default)) for name, spec in specs.items()}
+
+
+def one_or_per_joint(values: tuple[float, ...]) -> float | tuple[float, ...]:
+    """A "one value for all joints, or one per joint" array parameter as the core and the
+    gantry model take it: the single value itself, or the tuple."""
+    return values[0] if len(values) == 1 else values
 
 
 def markdown_table(specs: Sequence[ParameterSpec]) -> str:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..common.joints import joint_indices
+from ..core.errors import InputError
 from ..runtime.outcome import FINAL, Outcome, OutcomeEvent
 from ..runtime.parameters import PlannerParameters
 from ..runtime.planner import Planner
@@ -35,7 +36,7 @@ SETTLE_TIME = 0.5       # s simulated after the final outcome: the residual-vibr
 TIMEOUT = 600.0         # s simulated without a final outcome: the run gives up
 
 
-class ClosedLoopError(ValueError):
+class ClosedLoopError(InputError):
     """Planner and gantry set up so that they cannot run together; names the field."""
 
 
@@ -136,7 +137,7 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
     events: list[OutcomeEvent] = []
     plans = []
 
-    planner.feedback(gantry_joints, gantry.state.position, 0.0)
+    planner.feedback(gantry_joints, gantry.measured_state.position, 0.0)
     planner.submit(request, 0.0)
     next_tick, next_step, done_at = 0, step_ns, None
     while True:
@@ -158,7 +159,7 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
             gantry.step(command)
             if command is not None:
                 held, command = command, None   # the model holds it from now on
-            planner.feedback(gantry_joints, gantry.state.position, now)
+            planner.feedback(gantry_joints, gantry.measured_state.position, now)
             state = gantry.true_state
             times.append(now)
             positions.append(state.position)

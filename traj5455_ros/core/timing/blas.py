@@ -9,7 +9,7 @@ from functools import lru_cache
 def single_blas_thread():
     """A context limiting BLAS to one thread when threadpoolctl is installed.
 
-    Planning is small dense algebra, where threads cost more than they give (5455-method.md).
+    Planning is small dense algebra, where threads cost more than they give (docs/method.md).
     """
     controller = _blas_controller()
     return controller.limit(limits=1, user_api="blas") if controller else contextlib.nullcontext()

@@ -1,6 +1,6 @@
 """``plan_min_time``: the fastest timing of a method's trajectory within per-joint limits.
 
-The measured advice of 5455-method.md is followed: scaled objective, chord-length start
+The measured advice of docs/method.md is followed: scaled objective, chord-length start
 scaled in closed form onto the limits, one BLAS thread, several starts when the boundary
 state is not rest.
 """
