@@ -17,7 +17,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from traj5455_ros.core import interpolate
-from traj5455_ros.core.optimization import single_blas_thread
+from traj5455_ros.core.timing import single_blas_thread
 
 JOINTS = 6
 

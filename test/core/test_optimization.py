@@ -12,11 +12,11 @@ from scipy.optimize import minimize
 
 from traj5455_ros.core import (METHODS, BoundaryState, InfeasibleError, Limits, PlanningError,
                                interpolate, plan_min_time)
-from traj5455_ros.core import optimization
+from traj5455_ros.core.timing import feasibility, slsqp, starts
 from traj5455_ros.core.assembly import System
 from traj5455_ros.core.costs import make_cost
-from traj5455_ros.core.optimization import (FEASIBILITY_TOLERANCE, TRIVIAL_SEGMENT_DURATION,
-                                            TimingPoint, TimingProblem)
+from traj5455_ros.core.timing import (FEASIBILITY_TOLERANCE, GIVEN_TIMING_TOLERANCE,
+                                      TRIVIAL_SEGMENT_DURATION, TimingPoint, TimingProblem)
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
 # The guarantee: exact peaks within the limits to this relative precision.
@@ -275,9 +275,9 @@ def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeyp
     points = rng.uniform(-0.5, 0.5, (60, 2))
     problem = TimingProblem(METHODS["5455"], points, PAPER.per_joint(2), np.zeros((3, 2)),
                             np.zeros((3, 2)), make_cost("time", {}))
-    assert optimization._ConstraintSlots(problem).ids is not None     # the subset is in use
+    assert slsqp._ConstraintSlots(problem).ids is not None     # the subset is in use
     subset = plan_min_time(points, PAPER)
-    monkeypatch.setattr(optimization, "_MIN_SLOTS", 10**6)            # every constraint
+    monkeypatch.setattr(slsqp, "_MIN_SLOTS", 10**6)            # every constraint
     full = plan_min_time(points, PAPER)
     assert_valid_plan(subset, points)
     assert subset.total_time == pytest.approx(full.total_time, rel=1e-4)
@@ -322,7 +322,7 @@ def test_replanning_the_rest_of_a_plan_from_its_state_is_no_slower(running, via,
     # must be at least as fast; where the layout is the same (5455 splits its segments on
     # three via points) it reproduces the running plan itself
     continuation = interpolate(points, durations, start=start)
-    assert peak_ratios(continuation).max() <= 1 + FEASIBILITY_TOLERANCE
+    assert peak_ratios(continuation).max() <= 1 + GIVEN_TIMING_TOLERANCE
     if len(points) != 3:
         times = np.linspace(0.0, continuation.duration, 41)
         np.testing.assert_allclose(continuation.evaluate(times),
@@ -349,14 +349,15 @@ def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_point
     # here; it may not be on a different piece layout (5455 and 5555 split the segments
     # of two or three via points), where the remaining state can admit no timing at all.
     assume(peak_ratios(interpolate(remaining, durations, method, start)).max()
-           <= 1 + FEASIBILITY_TOLERANCE)
+           <= 1 + GIVEN_TIMING_TOLERANCE)
     plan = plan_min_time(remaining, PAPER, method, start)
     assert_valid_plan(plan, remaining, state[1:], 0 * state[1:])
     # the warm start adds a start to the same ones: never slower than either
     warm = plan_min_time(remaining, PAPER, method, start, initial_durations=durations)
     assert_valid_plan(warm, remaining, state[1:], 0 * state[1:])
     assert warm.total_time <= plan.total_time
-    assert warm.total_time <= durations.sum() * (1 + 1e-12)
+    # (moved exactly onto the limits if round-off left it a hair outside)
+    assert warm.total_time <= durations.sum() * (1 + 1e-8)
 
 
 def test_a_feasible_initial_timing_is_one_more_start_and_an_infeasible_one_is_ignored():
@@ -392,7 +393,7 @@ def test_negligible_displacements_plan_like_no_motion(points, start):
 
 
 def test_the_motion_tolerance_is_what_the_limits_cover_in_a_nanosecond():
-    tolerance = optimization.motion_tolerance(PAPER.per_joint(1))[0]
+    tolerance = starts.motion_tolerance(PAPER.per_joint(1))[0]
     assert tolerance == pytest.approx(min(0.225e-9, 2.4e-18, 2.4e-27))    # V τ, A τ², J τ³
     assert plan_min_time([0.0, 0.5 * tolerance], PAPER).status == "trivial"
     # just above it a joint moves; such short rest-to-rest motions are jerk-bound, whose
@@ -419,11 +420,11 @@ def test_a_slightly_infeasible_timing_is_scaled_back_inside(ends, free_cycle_sta
     on_limits = TimingPoint(problem, plan.durations)
     if free_cycle_state:    # some moving cycle state, timing scaled onto the limits
         moving = TimingPoint(problem, plan.durations, np.full((3, 2), 0.01))
-        on_limits = optimization.scaled(moving, optimization.rest_scale(moving.ratios))
+        on_limits = feasibility.scaled(moving, feasibility.rest_scale(moving.ratios))
     assert on_limits.max_ratio == pytest.approx(1, abs=1e-7)
-    squeezed = optimization.scaled(on_limits, 1 - 1e-5)
+    squeezed = feasibility.scaled(on_limits, 1 - 1e-5)
     assert not squeezed.feasible
-    restored = optimization._feasible_step(squeezed)
+    restored = feasibility.feasible_step(squeezed)
     assert restored.feasible
     assert restored.max_ratio >= 1 - 1e-6                    # no more time than needed
     assert abs(restored.objective / squeezed.objective - 1) <= 2e-5

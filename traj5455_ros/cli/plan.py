@@ -54,6 +54,32 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(run=run)
 
 
+class ProgressBar:
+    """Solver progress on stderr, shown only once a plan has taken over a second."""
+
+    _AFTER, _EVERY = 1.0, 0.1       # s
+
+    def __init__(self):
+        self.shown_at = None
+
+    def __enter__(self):
+        return self
+
+    def update(self, progress) -> None:
+        if progress.elapsed < self._AFTER or (
+                self.shown_at is not None and progress.elapsed - self.shown_at < self._EVERY):
+            return
+        self.shown_at = progress.elapsed
+        sys.stderr.write(f"\rplanning: iteration {progress.iteration}, cost "
+                         f"{progress.objective:.6g}, limit excess {max(progress.violation, 0):.1e}, "
+                         f"{progress.elapsed:.1f} s ")
+        sys.stderr.flush()
+
+    def __exit__(self, *exc) -> None:
+        if self.shown_at is not None:
+            sys.stderr.write("\n")
+
+
 def _peak_cells(peak: float, limit: float) -> str:
     return f"{peak:.4g} / {limit:.4g} ({peak / limit:.0%})"
 
@@ -115,7 +141,9 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(case, RepetitiveCase) and args.cost != "time":
         raise CliError(f"--cost: a repetitive case is planned for minimum time only, "
                        f"got {args.cost!r}")
-    planned = plan_case(case, args.method or case.method or DEFAULT_METHOD, args.cost)
+    with ProgressBar() as bar:
+        planned = plan_case(case, args.method or case.method or DEFAULT_METHOD, args.cost,
+                            progress=bar.update)
     notes = []
     if args.csv:
         rows = write_samples_csv(args.csv, planned.trajectory, case.joint_names, args.rate)
