@@ -105,7 +105,7 @@ def fuzz_scales(rng, count: int, outcomes: Counter, violations: list, times: lis
             with warnings.catch_warnings():
                 warnings.simplefilter("error")
                 plan = plan_min_time(points, Limits(*limits), method)
-            outcomes[f"scales: {plan.status}"] += 1
+            outcomes[f"scales: {plan.status.value}"] += 1
         except InputError as error:
             if not names_a_field(str(error)):
                 violations.append(f"scales {method} {scale:.3g} {limits}: unnamed: {error}")

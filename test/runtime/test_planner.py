@@ -184,6 +184,7 @@ def test_a_request_from_idle_without_feedback_runs_to_rest():
     planned = simulation.event(request_id, Outcome.PLANNED)
     assert planned.level is Level.WARN and "request's first point" in planned.reason
     assert planned.values["start"] == "request" and planned.values["method"] == "5455"
+    assert planned.values["status"] in ("optimal", "not_converged")     # the text, not the Enum
     times, values = simulation.stream()
     assert np.allclose(values[0, 0], PATH[0], atol=1e-6)
     final = simulation.messages[-1]
@@ -341,6 +342,18 @@ def test_bad_requests_are_rejected_and_leave_the_motion_alone(request_fields, wo
     for ours, theirs in zip(simulation.messages, reference.messages):
         assert np.array_equal(ours.positions, theirs.positions)
     assert_each_request_ends_once(simulation)
+
+
+def test_a_user_timing_within_the_limits_runs_as_given():
+    simulation = Simulation()
+    request_id = simulation.planner.submit(RequestData(JOINTS, [
+        PointData(p, time_from_start=t) for p, t in zip(PATH, [0.0, 2.0, 4.0, 6.0, 8.0, 10.0])]),
+        simulation.now)
+    simulation.run_until_idle()
+    assert simulation.outcomes(request_id) == [Outcome.PLANNED, Outcome.COMPLETED]
+    planned = simulation.event(request_id, Outcome.PLANNED)
+    assert planned.values["status"] == "user timing" and planned.values["iterations"] == "0"
+    assert float(planned.values["total_time"]) == pytest.approx(10.0)
 
 
 def test_a_user_timing_beyond_the_limits_is_rejected_after_planning_and_changes_nothing():

@@ -19,7 +19,7 @@ class PlannedCase:
     cost: str
     compute_seconds: float
     iterations: int
-    status: str
+    status: str                 # PlanStatus values, comma-joined for a repetitive case
     # name, via_points, total_time, durations, repetitions of each phase of a repetitive case
     phases: list[dict] = field(default_factory=list)
 
@@ -32,7 +32,7 @@ def plan_case(case: Case | RepetitiveCase, method: str, cost: str = "time",
         plan = plan_min_time(case.positions, case.limits, method, case.start, case.end,
                              cost=cost, progress=progress)
         return PlannedCase(plan.trajectory, plan.method, plan.cost, plan.compute_seconds,
-                           plan.iterations, plan.status)
+                           plan.iterations, plan.status.value)
     if cost != "time":
         raise PlanningError(f"cost: a repetitive case is planned for minimum time only, "
                             f"got {cost!r}")
@@ -44,6 +44,6 @@ def plan_case(case: Case | RepetitiveCase, method: str, cost: str = "time",
                    durations=getattr(task, name).durations, repetitions=count)
               for name, count in runs.items()]
     plans = (task.speed_up, task.cycle, task.slow_down)
-    statuses = sorted({plan.status for plan in plans})
+    statuses = sorted({plan.status.value for plan in plans})
     return PlannedCase(task.trajectory, task.cycle.method, "time", task.compute_seconds,
                        sum(plan.iterations for plan in plans), ",".join(statuses), phases)

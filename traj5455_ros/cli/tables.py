@@ -60,7 +60,7 @@ def comparison_document(case: Case, results: list[MethodResult]) -> dict:
             entries.append(result.metrics.as_dict() | {
                 "durations": result.plan.durations,
                 "compute_seconds": result.plan.compute_seconds,
-                "iterations": result.plan.iterations, "status": result.plan.status})
+                "iterations": result.plan.iterations, "status": result.plan.status.value})
     return {"case": case.name, "joint_names": list(case.joint_names), "units": case.units,
             "results": entries}
 

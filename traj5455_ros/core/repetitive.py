@@ -25,7 +25,7 @@ from .inputs import brief
 from .interpolation import check_points
 from .limits import Limits
 from .methods import JERK_AT_BOTH_ENDS, get_method
-from .timing import (TRIVIAL_SEGMENT_DURATION, Plan, TimingPoint, TimingProblem,
+from .timing import (TRIVIAL_SEGMENT_DURATION, Plan, PlanStatus, TimingPoint, TimingProblem,
                      optimize_timing, plan_min_time, single_blas_thread)
 from .trajectory import Trajectory
 
@@ -82,10 +82,10 @@ def plan_cycle(points: np.ndarray, limits: np.ndarray, method: str,
                             free_cycle_state=state_bound > 0, state_bound=state_bound)
     if not np.ptp(points, axis=0).any():
         point = TimingPoint(problem, np.full(problem.num_segments, TRIVIAL_SEGMENT_DURATION))
-        iterations, status = 0, "trivial"
+        iterations, status = 0, PlanStatus.TRIVIAL
     else:
         point, iterations, converged = optimize_timing(problem, "cycle")
-        status = "optimal" if converged else "not_converged"
+        status = PlanStatus.OPTIMAL if converged else PlanStatus.NOT_CONVERGED
     trajectory = point.trajectory()
     plan = Plan(trajectory=trajectory, durations=trajectory.durations,
                 total_time=trajectory.duration, iterations=iterations,

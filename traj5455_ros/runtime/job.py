@@ -28,7 +28,8 @@ from ..core.boundary import BoundaryState
 from ..core.errors import InfeasibleError, PlanningError
 from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
-from ..core.timing import GIVEN_TIMING_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.timing import (GIVEN_TIMING_TOLERANCE, PlanStatus, plan_min_time,
+                           single_blas_thread)
 from ..core.stop import plan_stop
 from ..core.trajectory import Trajectory
 from .bounds import PlanBounds
@@ -76,7 +77,7 @@ class PlannedMotion:
     pieces: tuple[tuple[str, Trajectory], ...]
     splice: str                 # DIRECT or VIA_STOP
     iterations: int
-    status: str                 # of the optimizer: optimal, not_converged, trivial, user timing
+    status: PlanStatus
 
     @property
     def duration(self) -> float:
@@ -153,7 +154,7 @@ def _minimum_time(job: PlanningJob, positions: np.ndarray, start: BoundaryState,
 def _plan_motion(job: PlanningJob) -> PlannedMotion:
     pieces: list[tuple[str, Trajectory]] = []
     if job.durations is not None:
-        trajectory, splice, iterations, status = _user_timing(job), DIRECT, 0, "user timing"
+        trajectory, splice, iterations, status = _user_timing(job), DIRECT, 0, PlanStatus.USER_TIMING
     else:
         try:
             plan = _minimum_time(job, job.positions, job.start, job.initial_durations)

@@ -356,7 +356,7 @@ class Planner:
         values = {
             "method": job.method, "cost": job.cost, "total_time": f"{motion.duration:.6g}",
             "compute_time": f"{result.compute_seconds:.4g}", "iterations": str(motion.iterations),
-            "status": motion.status, "start": job.start_source, "splice": motion.splice,
+            "status": motion.status.value, "start": job.start_source, "splice": motion.splice,
             **{f"peak_{name}": _numbers(peak) for name, peak in
                zip(QUANTITIES, motion.peaks())},
         }

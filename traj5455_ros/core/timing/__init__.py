@@ -8,9 +8,9 @@ blas (one BLAS thread).
 
 from .blas import single_blas_thread
 from .model import FEASIBILITY_TOLERANCE, GIVEN_TIMING_TOLERANCE, TimingPoint, TimingProblem
-from .planner import TRIVIAL_SEGMENT_DURATION, Plan, optimize_timing, plan_min_time
+from .planner import TRIVIAL_SEGMENT_DURATION, Plan, PlanStatus, optimize_timing, plan_min_time
 from .progress import PlanningAbandoned, Progress
 
 __all__ = ["FEASIBILITY_TOLERANCE", "GIVEN_TIMING_TOLERANCE", "TRIVIAL_SEGMENT_DURATION",
-           "Plan", "PlanningAbandoned", "Progress", "TimingPoint", "TimingProblem",
+           "Plan", "PlanStatus", "PlanningAbandoned", "Progress", "TimingPoint", "TimingProblem",
            "optimize_timing", "plan_min_time", "single_blas_thread"]

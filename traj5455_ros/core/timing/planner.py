@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
@@ -39,12 +40,18 @@ PLANNING_MEMORY_BOUND = 4 * 2 ** 30
 _RESTORE_REACH = 1e-3
 
 
+class PlanStatus(str, Enum):
+    """How a timing was found; ``.value`` is the text the outcome, CLI and JSON show."""
+
+    OPTIMAL = "optimal"                 # the solver converged
+    NOT_CONVERGED = "not_converged"     # stopped early; the plan is still within the limits
+    TRIVIAL = "trivial"                 # no motion: any timing is exact
+    USER_TIMING = "user timing"         # the request gave the timing; nothing was optimized
+
+
 @dataclass(frozen=True)
 class Plan:
-    """A planned trajectory and how the planner got there.
-
-    ``status``: "optimal" (SLSQP converged), "not_converged" (stopped early; the plan is
-    still within the limits), or "trivial" (no motion: any timing is exact).
+    """A planned trajectory and how the planner got there (``status``: a PlanStatus).
     ``cost`` is the cost's name and ``objective`` its value at ``durations``.
     """
 
@@ -53,7 +60,7 @@ class Plan:
     total_time: float
     iterations: int
     compute_seconds: float
-    status: str
+    status: PlanStatus
     method: str
     cost: str
     objective: float
@@ -171,10 +178,10 @@ def plan_min_time(positions, limits: Limits, method: str = "5455",
             point = TimingPoint(problem, np.full(problem.num_segments, TRIVIAL_SEGMENT_DURATION))
             # round-off motion between equal points can still exceed a tiny limit
             point = feasible_step(point) or point
-            iterations, status = 0, "trivial"
+            iterations, status = 0, PlanStatus.TRIVIAL
         else:
             point, iterations, converged = optimize_timing(problem, initial=initial)
-            status = "optimal" if converged else "not_converged"
+            status = PlanStatus.OPTIMAL if converged else PlanStatus.NOT_CONVERGED
     trajectory = point.trajectory()
     return Plan(trajectory=trajectory, durations=trajectory.durations,
                 total_time=trajectory.duration, iterations=iterations,
