@@ -46,8 +46,8 @@ def main() -> None:
         totals, row = {}, ""
         for method in args.methods:
             plan = plan_min_time(positions, limits, method)
-            totals[method] = plan.total_time
-            row += f"{plan.total_time:>12.3f}{plan.compute_seconds * 1e3:>8.0f}"
+            totals[method] = plan.duration
+            row += f"{plan.duration:>12.3f}{plan.compute_seconds * 1e3:>8.0f}"
         ratios = "".join(f"{totals[a] / totals[b]:>11.3f}" if {a, b} <= totals.keys()
                          else f"{'':>11}" for a, b in (("5555", "5455"), ("5555", "spl3j")))
         print(f"{name:<22}{row}{ratios}", flush=True)

@@ -152,14 +152,14 @@ def main() -> None:
             one_interpolation, _ = median_seconds(
                 lambda: interpolate(points, plan.durations, args.method).peaks(), 20)
             row = (f"{name:>10} {num_points:>4} {joints:>2} {seconds * 1e3:>9.2f} "
-                   f"{plan.iterations:>5} {plan.total_time:>8.3f} {binding:>13} "
+                   f"{plan.iterations:>5} {plan.duration:>8.3f} {binding:>13} "
                    f"{seconds / one_interpolation:>8.0f} |")
             if have_toppra:
                 toppra_seconds, trajectory = median_seconds(lambda: toppra_plan(points),
                                                             repeats)
                 peaks = toppra_peaks(trajectory)
                 row += (f"{toppra_seconds * 1e3:>10.2f} {trajectory.duration:>7.3f} "
-                        f"{plan.total_time / trajectory.duration:>7.2f} "
+                        f"{plan.duration / trajectory.duration:>7.2f} "
                         f"{peaks[2].max():>9.2f} "
                         f"{peaks[0].max():>5.3f},{peaks[1].max():>5.3f} |")
             else:
@@ -167,7 +167,7 @@ def main() -> None:
             if have_ruckig:
                 ruckig_seconds, duration = median_seconds(lambda: ruckig_plan(points), repeats)
                 row += (f"{ruckig_seconds * 1e3:>10.2f} {duration:>7.3f} "
-                        f"{plan.total_time / duration:>7.2f}")
+                        f"{plan.duration / duration:>7.2f}")
             else:
                 row += f"{'-':>10} {'-':>7} {'-':>7}"
             print(row, flush=True)

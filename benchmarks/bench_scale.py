@@ -76,10 +76,10 @@ def main() -> None:
             plan = plan_min_time(points, limits, args.method)
             ours = time.perf_counter() - began
             first = first or (size, ours)
-            row = f"{size:>5} {ours:>8.2f} {plan.iterations:>5} {plan.total_time:>9.3f} "
+            row = f"{size:>5} {ours:>8.2f} {plan.iterations:>5} {plan.duration:>9.3f} "
             if size <= args.reference_up_to:
                 seconds, objective = reference(points, limits, args.method)
-                row += f"{seconds:>8.2f} {plan.total_time / objective:>9.6f} "
+                row += f"{seconds:>8.2f} {plan.duration / objective:>9.6f} "
             else:
                 row += f"{'-':>8} {'-':>9} "
             topp = toppra_seconds(points, limits)

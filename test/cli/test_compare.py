@@ -44,7 +44,7 @@ def test_json_has_every_method_with_metrics_of_its_minimum_time_plan(pick_docume
     for result in results:
         plan = plan_min_time(case.positions, case.limits, result["method"])
         expected = trajectory_metrics(plan.trajectory)
-        assert result["execution_time"] == pytest.approx(plan.total_time, rel=1e-12)
+        assert result["execution_time"] == pytest.approx(plan.duration, rel=1e-12)
         assert result["execution_time"] == pytest.approx(sum(result["durations"]), rel=1e-12)
         assert result["rms_acceleration"] == pytest.approx(expected.rms_acceleration, rel=1e-9)
         assert result["acceleration_integral"] == pytest.approx(

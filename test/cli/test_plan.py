@@ -77,7 +77,7 @@ def test_repetitive_case_is_planned_in_three_phases(cli):
     task = plan_repetitive(case.speed_up, case.cycle, case.slow_down, case.repetitions,
                            case.limits, case.method)
     assert document["method"] == "5455"
-    assert document["total_time"] == pytest.approx(task.total_time, rel=1e-12)
+    assert document["total_time"] == pytest.approx(task.duration, rel=1e-12)
     phases = document["phases"]
     assert [p["name"] for p in phases] == ["speed_up", "cycle", "slow_down"]
     assert [p["repetitions"] for p in phases] == [1, 10, 1]

@@ -49,7 +49,7 @@ def test_json_holds_the_closed_loop_figures_of_each_method(circle_document):
         expected = execution_metrics(simulate_case(case, result["method"], case_setup(case)),
                                      case.positions[-1])
         for key in KEYS:
-            assert result[key] == pytest.approx(getattr(expected, key), rel=1e-9, abs=1e-15)
+            assert result[key] == pytest.approx(expected.as_dict()[key], rel=1e-9, abs=1e-15)
     by_method = {r["method"]: r for r in document["results"]}
     assert by_method["5455"]["residual_vibration"] < by_method["spl3j"]["residual_vibration"]
 

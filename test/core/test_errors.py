@@ -138,7 +138,7 @@ def test_any_scale_plans_or_is_refused_without_floating_point_warnings(
             # only the time scale can be out of range here, and the limit is named
             assert str(error).startswith("limits.") and "needs at least" in str(error), error
             return
-    assert np.isfinite(plan.total_time)
+    assert np.isfinite(plan.duration)
 
 
 def test_hostile_requests_plan_or_raise_one_input_error_naming_the_field():

@@ -23,7 +23,7 @@ def test_rest_to_rest_quintic_matches_closed_forms():
     trajectory = interpolate([start, start + displacement], [duration], "445")
     metrics = trajectory_metrics(trajectory)
     squared = displacement @ displacement
-    assert metrics.execution_time == duration
+    assert metrics.duration == duration
     assert metrics.acceleration_integral == pytest.approx(120 / 7 * squared / duration**3)
     assert metrics.jerk_integral == pytest.approx(720 * squared / duration**5)
     assert metrics.rms_acceleration == pytest.approx(np.sqrt(120 / 7 * squared) / duration**2)

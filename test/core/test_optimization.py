@@ -49,7 +49,7 @@ def assert_valid_plan(plan, points, start=np.zeros(3), end=np.zeros(3), limits=P
         np.testing.assert_allclose(trajectory.kinematics(time)[1:1 + orders], expected[:orders],
                                    atol=1e-9 * scale)
     np.testing.assert_allclose(plan.durations, trajectory.durations)
-    assert plan.total_time == pytest.approx(plan.durations.sum(), rel=1e-12)
+    assert plan.duration == pytest.approx(plan.durations.sum(), rel=1e-12)
 
 
 # --- the guarantee, for every method ---------------------------------------------------
@@ -74,7 +74,7 @@ def test_plans_stay_within_the_limits_and_something_binds(seed, num_points, num_
     assert peak_ratios(plan.trajectory).max() >= 1 - 1e-6
     assert plan.status in ("optimal", "not_converged")
     assert plan.method == method and plan.cost == "time"
-    assert plan.objective == pytest.approx(plan.total_time)
+    assert plan.objective == pytest.approx(plan.duration)
     assert plan.iterations >= 1 and plan.compute_seconds > 0
 
 
@@ -125,7 +125,7 @@ def test_plan_is_as_fast_as_a_multistart_search(seed, num_points, num_joints, me
     plan = plan_min_time(points, PAPER, method, BoundaryState(*start), BoundaryState(*end))
     reference = multistart_reference(points, method, start, end, rng)
     assert np.isfinite(reference)
-    assert plan.total_time <= reference * 1.005
+    assert plan.duration <= reference * 1.005
 
 
 # --- analytic gradients ----------------------------------------------------------------
@@ -213,9 +213,9 @@ def test_integral_costs_trade_time_for_smoothness(cost, option, order):
         return sum(quad(lambda t: float(np.sum(derivative(t) ** 2)), a, b, epsabs=1e-13)[0]
                    for a, b in zip(knots[:-1], knots[1:]))
 
-    assert smooth.total_time > fastest.total_time
+    assert smooth.duration > fastest.duration
     assert integral(smooth) < integral(fastest)
-    assert smooth.objective == pytest.approx(smooth.total_time + 10.0 * integral(smooth),
+    assert smooth.objective == pytest.approx(smooth.duration + 10.0 * integral(smooth),
                                              rel=1e-8)
 
 
@@ -223,7 +223,7 @@ def test_a_heavier_jerk_weight_gives_a_slower_smoother_plan():
     points = np.array([0.0, 0.05, -0.02, 0.04])
     light = plan_min_time(points, PAPER, cost="time_jerk", jerk_weight=0.1)
     heavy = plan_min_time(points, PAPER, cost="time_jerk", jerk_weight=100.0)
-    assert heavy.total_time > light.total_time
+    assert heavy.duration > light.duration
     assert heavy.trajectory.peaks().jerk[0] < light.trajectory.peaks().jerk[0]
 
 
@@ -260,7 +260,7 @@ def test_no_motion_is_a_trivial_plan_of_short_segments():
     plan = plan_min_time(points, PAPER)
     assert plan.status == "trivial" and plan.iterations == 0
     np.testing.assert_array_equal(plan.durations, np.full(3, TRIVIAL_SEGMENT_DURATION))
-    np.testing.assert_allclose(plan.trajectory.evaluate(np.linspace(0, plan.total_time, 7)),
+    np.testing.assert_allclose(plan.trajectory.evaluate(np.linspace(0, plan.duration, 7)),
                                0.3, atol=1e-15)
 
 
@@ -280,7 +280,7 @@ def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeyp
     monkeypatch.setattr(slsqp, "_MIN_SLOTS", 10**6)            # every constraint
     full = plan_min_time(points, PAPER)
     assert_valid_plan(subset, points)
-    assert subset.total_time == pytest.approx(full.total_time, rel=1e-4)
+    assert subset.duration == pytest.approx(full.duration, rel=1e-4)
 
 
 # --- re-planning from a moving state (what a splice does) -------------------------------
@@ -331,7 +331,7 @@ def test_replanning_the_rest_of_a_plan_from_its_state_is_no_slower(running, via,
     plan = plan_min_time(points, PAPER, start=start,
                          initial_durations=durations if warm else None)
     assert_valid_plan(plan, points, state[1:], 0 * state[1:])
-    assert plan.total_time <= durations.sum() * (1 + 1e-6)
+    assert plan.duration <= durations.sum() * (1 + 1e-6)
 
 
 @settings(max_examples=30, deadline=None)
@@ -355,9 +355,9 @@ def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_point
     # the warm start adds a start to the same ones: never slower than either
     warm = plan_min_time(remaining, PAPER, method, start, initial_durations=durations)
     assert_valid_plan(warm, remaining, state[1:], 0 * state[1:])
-    assert warm.total_time <= plan.total_time
+    assert warm.duration <= plan.duration
     # (moved exactly onto the limits if round-off left it a hair outside)
-    assert warm.total_time <= durations.sum() * (1 + 1e-8)
+    assert warm.duration <= durations.sum() * (1 + 1e-8)
 
 
 def test_a_feasible_initial_timing_is_one_more_start_and_an_infeasible_one_is_ignored():
@@ -365,7 +365,7 @@ def test_a_feasible_initial_timing_is_one_more_start_and_an_infeasible_one_is_ig
     plain = plan_min_time(points, PAPER)
     slower = plan_min_time(points, PAPER, initial_durations=3 * plain.durations)
     assert_valid_plan(slower, points)
-    assert slower.total_time <= plain.total_time
+    assert slower.duration <= plain.duration
     too_fast = plan_min_time(points, PAPER, initial_durations=0.1 * plain.durations)
     np.testing.assert_array_equal(too_fast.durations, plain.durations)
 
@@ -402,7 +402,7 @@ def test_the_motion_tolerance_is_what_the_limits_cover_in_a_nanosecond():
     larger = plan_min_time([0.0, 1e-3], PAPER)
     assert above.status == "optimal"
     scaling = (2 * tolerance / 1e-3) ** (1 / 3)
-    assert above.total_time == pytest.approx(larger.total_time * scaling, rel=1e-6)
+    assert above.duration == pytest.approx(larger.duration * scaling, rel=1e-6)
 
 
 @pytest.mark.parametrize("ends, free_cycle_state", [

@@ -35,7 +35,7 @@ def largest_jump(trajectory: Trajectory, gap: float = 1e-9) -> float:
 
 
 def test_the_task_is_jerk_continuous_at_every_via_point_and_junction(task):
-    junctions = np.cumsum([task.speed_up.total_time] + [task.cycle.total_time] * 3)
+    junctions = np.cumsum([task.speed_up.duration] + [task.cycle.duration] * 3)
     assert np.isclose(junctions[:, None], task.trajectory.breakpoints[None, :],
                       rtol=1e-12).any(axis=1).all()
     assert largest_jump(task.trajectory) <= 2  # 1 up to rounding and sampling the rate
@@ -60,7 +60,7 @@ def test_the_cycle_ends_in_the_state_it_starts_in_and_uses_it(task):
     np.testing.assert_allclose(cycle.kinematics(cycle.duration)[1:], task.cycle_state, atol=1e-9)
     # a moving state is the point: it makes this cycle faster than one through rest
     assert np.abs(task.cycle_state).max() > 1e-3
-    assert task.cycle.total_time < plan_min_time(CYCLE, PAPER).total_time
+    assert task.cycle.duration < plan_min_time(CYCLE, PAPER).duration
 
 
 def test_the_task_is_within_the_limits_and_passes_every_via_point(task):
@@ -77,11 +77,11 @@ def test_repetitions_only_tile_the_cycle(task):
         np.testing.assert_array_equal(plan.cycle.durations, task.cycle.durations)
         np.testing.assert_array_equal(plan.cycle_state, task.cycle_state)
         np.testing.assert_array_equal(plan.speed_up.durations, task.speed_up.durations)
-    assert many.total_time == pytest.approx(once.total_time + 9 * once.cycle.total_time,
+    assert many.duration == pytest.approx(once.duration + 9 * once.cycle.duration,
                                             rel=1e-12)
-    assert many.total_time == pytest.approx(
-        many.speed_up.total_time + 10 * many.cycle.total_time + many.slow_down.total_time)
-    assert many.repetitions == 10 and many.trajectory.duration == many.total_time
+    assert many.duration == pytest.approx(
+        many.speed_up.duration + 10 * many.cycle.duration + many.slow_down.duration)
+    assert many.repetitions == 10 and many.trajectory.duration == many.duration
 
 
 def test_a_cycle_state_the_short_phases_cannot_meet_is_tightened_not_refused(monkeypatch):
@@ -99,8 +99,8 @@ def test_a_cycle_state_the_short_phases_cannot_meet_is_tightened_not_refused(mon
     plan = plan_repetitive([0.0, 0.02], cycle, [0.02, 0.0], 2, PAPER)
     assert tried[0] == 1.0 and len(tried) > 1
     assert np.all(plan.trajectory.peaks().as_array() / PAPER.per_joint(1) <= 1 + 1e-9)
-    np.testing.assert_allclose(plan.trajectory.kinematics(plan.total_time)[1:], 0.0, atol=1e-9)
-    assert plan.cycle.total_time <= plan_min_time(cycle, PAPER).total_time * (1 + 1e-9)
+    np.testing.assert_allclose(plan.trajectory.kinematics(plan.duration)[1:], 0.0, atol=1e-9)
+    assert plan.cycle.duration <= plan_min_time(cycle, PAPER).duration * (1 + 1e-9)
 
 
 def test_a_cycle_without_motion_is_trivial():

@@ -124,7 +124,7 @@ def test_a_given_timing_outside_by_round_off_is_moved_onto_the_limits(excess, mo
     squeezed = plain.durations * (1 - excess / 3)
     warm = plan_min_time(points, PAPER, start=start, initial_durations=squeezed)
     assert check_limits(warm.trajectory, PAPER).max() <= 1 + 1e-12
-    assert warm.total_time <= squeezed.sum() * (1 + 1e-8)
+    assert warm.duration <= squeezed.sum() * (1 + 1e-8)
 
 
 def test_a_trivial_plan_stays_within_a_tiny_jerk_limit():

@@ -120,7 +120,7 @@ def paths(draw):
 def test_the_lower_bound_never_exceeds_the_minimum_time(positions, method):
     limits = Limits(velocity=np.array([0.225, 0.4]), acceleration=2.4, jerk=2.4)
     plan = plan_min_time(positions, limits, method)
-    assert minimum_duration(positions, limits.velocity) <= plan.total_time * (1 + 1e-9)
+    assert minimum_duration(positions, limits.velocity) <= plan.duration * (1 + 1e-9)
     # and the bound is not vacuous: a single move at full speed is never faster
     lone = np.abs(np.diff(positions, axis=0)) / limits.velocity
     assert minimum_duration(positions, limits.velocity) >= lone.max() * (1 - 1e-12)

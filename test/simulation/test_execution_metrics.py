@@ -42,7 +42,7 @@ def test_figures_of_a_known_record():
     target = np.array([END - START, END - START + 0.003])
     metrics = execution_metrics(record(), target, WINDOW)
     assert metrics.method == "5455"
-    assert metrics.execution_time == pytest.approx(END - START)
+    assert metrics.duration == pytest.approx(END - START)
     assert metrics.rms_acceleration == pytest.approx(5.0)
     assert metrics.peak_acceleration == pytest.approx(5.0)
     # sampled from τ = STEP after arrival; later swings have decayed

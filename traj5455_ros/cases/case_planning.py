@@ -40,7 +40,7 @@ def plan_case(case: Case | RepetitiveCase, method: str, cost: str = "time",
                            case.limits, method)
     runs = {"speed_up": 1, "cycle": case.repetitions, "slow_down": 1}
     phases = [dict(name=name, via_points=len(getattr(case, name)),
-                   total_time=getattr(task, name).total_time,
+                   total_time=getattr(task, name).duration,
                    durations=getattr(task, name).durations, repetitions=count)
               for name, count in runs.items()]
     plans = (task.speed_up, task.cycle, task.slow_down)

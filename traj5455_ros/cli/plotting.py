@@ -164,7 +164,7 @@ def plot_simulation(path: str, case: Case, results: list[SimulationResult], join
         run = result.run
         line, = motion.plot(run.times - run.start_time,
                             run.end_effector_acceleration[:, joint], linewidth=1.0,
-                            label=f"{result.method} ({result.metrics.execution_time:.2f} s)")
+                            label=f"{result.method} ({result.metrics.duration:.2f} s)")
         motion.axvline(run.end_time - run.start_time, color=line.get_color(), linestyle=":",
                        linewidth=0.9)
         after = run.times >= run.end_time

@@ -16,7 +16,7 @@ from .output import format_table, quantity_unit
 
 # (label, with {acc}, {acc_integral} or {jerk} for the units; value; format)
 COMPARISON_ROWS = (
-    ("execution time [s]", lambda m: m.execution_time, "{:.3f}"),
+    ("execution time [s]", lambda m: m.duration, "{:.3f}"),
     ("RMS acc. [{acc}]", lambda m: m.rms_acceleration, "{:.4f}"),
     ("∫acc² [{acc_integral}]", lambda m: m.acceleration_integral, "{:.4f}"),
     ("peak jerk [{jerk}]", lambda m: m.peak_jerk, "{:.3f}"),
@@ -67,7 +67,7 @@ def comparison_document(case: Case, results: list[MethodResult]) -> dict:
 
 # (label with a {unit} slot, order of that unit, value of the metrics, format)
 SIMULATION_ROWS = (
-    ("execution time [s]", None, lambda m: m.execution_time, "{:.3f}"),
+    ("execution time [s]", None, lambda m: m.duration, "{:.3f}"),
     ("RMS acc. [{unit}]", 2, lambda m: m.rms_acceleration, "{:.4f}"),
     ("peak acc. [{unit}]", 2, lambda m: m.peak_acceleration, "{:.4f}"),
     (f"residual vib. [{{unit}}] ({SETTLE_TIME:g} s)", 2, lambda m: m.residual_vibration,

@@ -37,7 +37,7 @@ class TrajectoryMetrics:
     """Comparison figures of one trajectory (units: those of the positions, and seconds)."""
 
     method: str
-    execution_time: float       # s
+    duration: float             # s
     peaks: Peaks                # per joint maxima of |velocity|, |acceleration|, |jerk|
     acceleration_integral: float   # ∫‖q̈‖² dt
     jerk_integral: float        # ∫‖q⃛‖² dt
@@ -47,12 +47,12 @@ class TrajectoryMetrics:
     @property
     def rms_acceleration(self) -> float:
         """√(∫‖q̈‖² dt / T)."""
-        return float(np.sqrt(self.acceleration_integral / self.execution_time))
+        return float(np.sqrt(self.acceleration_integral / self.duration))
 
     @property
     def rms_jerk(self) -> float:
         """√(∫‖q⃛‖² dt / T)."""
-        return float(np.sqrt(self.jerk_integral / self.execution_time))
+        return float(np.sqrt(self.jerk_integral / self.duration))
 
     @property
     def peak_jerk(self) -> float:
@@ -74,10 +74,10 @@ class TrajectoryMetrics:
         return float(max(self.jerk_steps[0], self.jerk_steps[-1]))
 
     def as_dict(self) -> dict:
-        """Plain floats and lists, for JSON."""
+        """Plain floats and lists, for JSON (``duration`` under the paper's "execution_time")."""
         return {
             "method": self.method,
-            "execution_time": self.execution_time,
+            "execution_time": self.duration,
             "rms_acceleration": self.rms_acceleration,
             "acceleration_integral": self.acceleration_integral,
             "rms_jerk": self.rms_jerk,
@@ -135,7 +135,7 @@ def trajectory_metrics(trajectory: Trajectory) -> TrajectoryMetrics:
     """Execution time, peaks, exact acceleration and jerk integrals, and jerk steps."""
     return TrajectoryMetrics(
         method=trajectory.method,
-        execution_time=trajectory.duration,
+        duration=trajectory.duration,
         peaks=trajectory.peaks(),
         acceleration_integral=_integral(_ACCELERATION_SQUARED, trajectory),
         jerk_integral=_integral(_JERK_SQUARED, trajectory),

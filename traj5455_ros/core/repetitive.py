@@ -54,7 +54,7 @@ class RepetitivePlan:
     slow_down: Plan
     repetitions: int
     cycle_state: np.ndarray
-    total_time: float
+    duration: float
     compute_seconds: float
 
 
@@ -88,7 +88,7 @@ def plan_cycle(points: np.ndarray, limits: np.ndarray, method: str,
         status = PlanStatus.OPTIMAL if converged else PlanStatus.NOT_CONVERGED
     trajectory = point.trajectory()
     plan = Plan(trajectory=trajectory, durations=trajectory.durations,
-                total_time=trajectory.duration, iterations=iterations,
+                duration=trajectory.duration, iterations=iterations,
                 compute_seconds=time.perf_counter() - clock, status=status, method=spec.name,
                 cost="time", objective=point.objective)
     return plan, rest if point.state is None else point.state
@@ -156,5 +156,5 @@ def plan_repetitive(speed_up, cycle, slow_down, repetitions: int, limits: Limits
                                         + [plans["slow_down"].trajectory])
     return RepetitivePlan(trajectory=trajectory, speed_up=plans["speed_up"], cycle=cycle_plan,
                           slow_down=plans["slow_down"], repetitions=int(repetitions),
-                          cycle_state=state, total_time=trajectory.duration,
+                          cycle_state=state, duration=trajectory.duration,
                           compute_seconds=time.perf_counter() - clock)

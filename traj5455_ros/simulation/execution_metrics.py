@@ -31,7 +31,7 @@ class ExecutionMetrics:
     via point| over joints at the end of the run."""
 
     method: str
-    execution_time: float
+    duration: float
     rms_acceleration: float
     peak_acceleration: float
     residual_vibration: float
@@ -39,7 +39,10 @@ class ExecutionMetrics:
     final_error: float
 
     def as_dict(self) -> dict:
-        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+        """For JSON: ``duration`` under the paper's "execution_time", as TrajectoryMetrics."""
+        fields = {name: getattr(self, name) for name in self.__dataclass_fields__}
+        return {"execution_time" if name == "duration" else name: value
+                for name, value in fields.items()}
 
 
 def _norm(values: np.ndarray) -> np.ndarray:
@@ -67,7 +70,7 @@ def execution_metrics(run: ClosedLoopRun, target: np.ndarray,
                                 for joint in range(run.positions.shape[1])])
     return ExecutionMetrics(
         method=run.method,
-        execution_time=arrival - start,
+        duration=arrival - start,
         rms_acceleration=float(np.sqrt(np.mean(magnitude[motion] ** 2))),
         peak_acceleration=float(magnitude[motion].max()),
         residual_vibration=float(magnitude[residual].max()),

@@ -57,7 +57,7 @@ class Plan:
 
     trajectory: Trajectory
     durations: np.ndarray       # (N-1,) seconds
-    total_time: float
+    duration: float
     iterations: int
     compute_seconds: float
     status: PlanStatus
@@ -184,6 +184,6 @@ def plan_min_time(positions, limits: Limits, method: str = "5455",
             status = PlanStatus.OPTIMAL if converged else PlanStatus.NOT_CONVERGED
     trajectory = point.trajectory()
     return Plan(trajectory=trajectory, durations=trajectory.durations,
-                total_time=trajectory.duration, iterations=iterations,
+                duration=trajectory.duration, iterations=iterations,
                 compute_seconds=time.perf_counter() - clock, status=status,
                 method=spec.name, cost=objective.name, objective=point.objective)
