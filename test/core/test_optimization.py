@@ -420,9 +420,9 @@ def test_a_slightly_infeasible_timing_is_scaled_back_inside(ends, free_cycle_sta
     on_limits = TimingPoint(problem, plan.durations)
     if free_cycle_state:    # some moving cycle state, timing scaled onto the limits
         moving = TimingPoint(problem, plan.durations, np.full((3, 2), 0.01))
-        on_limits = feasibility.scaled(moving, feasibility.rest_scale(moving.ratios))
+        on_limits = feasibility.scale_timing(moving, feasibility.rest_scale(moving.ratios))
     assert on_limits.max_ratio == pytest.approx(1, abs=1e-7)
-    squeezed = feasibility.scaled(on_limits, 1 - 1e-5)
+    squeezed = feasibility.scale_timing(on_limits, 1 - 1e-5)
     assert not squeezed.feasible
     restored = feasibility.feasible_step(squeezed)
     assert restored.feasible

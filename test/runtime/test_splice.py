@@ -43,8 +43,8 @@ def test_during_a_motion_the_start_is_the_running_plan_a_lead_ahead(running):
     timeline = moving_timeline(running)
     start = start_state(timeline, np.zeros(3), request(PATH[2:]), now=1.0, lead=0.2)
     assert start.source == RUNNING_PLAN and start.time == pytest.approx(1.2)
-    assert np.allclose(start.state, running.kinematics(1.2), atol=1e-12)
-    assert np.any(start.state[3] != 0)      # a jerk to impose
+    assert np.allclose(start.kinematics, running.kinematics(1.2), atol=1e-12)
+    assert np.any(start.kinematics[3] != 0)      # a jerk to impose
 
 
 def test_idle_sources_measured_then_last_command_then_the_request(running):
@@ -55,7 +55,7 @@ def test_idle_sources_measured_then_last_command_then_the_request(running):
     measured = start_state(timeline, np.array([0.7, 0.4, 0.01]), request(PATH, start=user_start),
                            now=end + 1, lead=0.2)
     assert measured.source == MEASURED and measured.time == end + 1
-    assert np.allclose(measured.state, [[0.7, 0.4, 0.01], [0.1, 0, 0], [0.2, 0, 0], [0, 0, 0]])
+    assert np.allclose(measured.kinematics, [[0.7, 0.4, 0.01], [0.1, 0, 0], [0.2, 0, 0], [0, 0, 0]])
     commanded = start_state(timeline, None, request(PATH), now=end + 1, lead=0.2)
     assert commanded.source == LAST_COMMAND
     assert np.allclose(commanded.position, PATH[-1], atol=1e-12)

@@ -91,7 +91,7 @@ def plan_cycle(points: np.ndarray, limits: np.ndarray, method: str,
                 duration=trajectory.duration, iterations=iterations,
                 compute_seconds=time.perf_counter() - clock, status=status, method=spec.name,
                 cost="time", objective=point.objective)
-    return plan, rest if point.state is None else point.state
+    return plan, rest if point.cycle_state is None else point.cycle_state
 
 
 def _join(phases: dict, limits: Limits, method: str, state: np.ndarray) -> dict:

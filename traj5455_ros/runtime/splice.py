@@ -54,18 +54,18 @@ _RECENT = 8
 
 @dataclass(frozen=True)
 class StartState:
-    """A motion's start: clock ``time``, ``state`` (4, J) pos/vel/acc/jerk, its ``source``;
+    """A motion's start: clock ``time``, ``kinematics`` (4, J) pos/vel/acc/jerk, its ``source``;
     ``remaining_durations`` (R,) the running plan's timing from ``time`` on (see
     ``remaining_durations``), None when the start is not on a running plan."""
 
     time: float
-    state: np.ndarray
+    kinematics: np.ndarray
     source: str
     remaining_durations: np.ndarray | None = None
 
     @property
     def position(self) -> np.ndarray:
-        return self.state[0]
+        return self.kinematics[0]
 
 
 class SpliceLead:
@@ -157,7 +157,7 @@ def planning_job(request_id: int, request: Request, start: StartState,
     fits = durations is None and remaining is not None and len(remaining) == len(positions) - 1
     return PlanningJob(
         request_id=request_id, joint_names=parameters.joint_names, positions=positions,
-        durations=durations, start=BoundaryState(*start.state[1:]), end=request.end,
+        durations=durations, start=BoundaryState(*start.kinematics[1:]), end=request.end,
         start_time=start.time, start_source=start.source, limits=parameters.limit_table,
         method=parameters.method, cost=parameters.cost, bounds=bounds,
         cost_options=parameters.cost_options,

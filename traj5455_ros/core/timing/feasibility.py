@@ -27,11 +27,12 @@ def rest_scale(ratios: np.ndarray) -> float:
     return float(max(tightest[0], np.sqrt(tightest[1]), np.cbrt(tightest[2])))
 
 
-def scaled(point: TimingPoint, factor: float) -> TimingPoint:
+def scale_timing(point: TimingPoint, factor: float) -> TimingPoint:
     """The point with every duration times ``factor``; a free cycle state is scaled along
     (velocity / s, acceleration / s², jerk / s³), which leaves the normalized
     coefficients unchanged, as rest does."""
-    state = None if point.state is None else point.state / factor ** ORDERS[:, None]
+    state = (None if point.cycle_state is None
+             else point.cycle_state / factor ** ORDERS[:, None])
     return TimingPoint(point.problem, point.durations * factor, state)
 
 
@@ -84,7 +85,7 @@ def feasible_step(point: TimingPoint) -> TimingPoint | None:
         return _projected(point)
     factor = rest_scale(point.ratios)
     for _ in range(4):      # a few ulps more if rounding left the peak a hair above
-        candidate = scaled(point, factor)
+        candidate = scale_timing(point, factor)
         if candidate.feasible:
             return candidate
         factor *= 1 + 1e-12

@@ -79,16 +79,17 @@ class TimingPoint:
     """The trajectory of one timing and what the optimizer needs of it, computed once.
 
     ``ratios`` (3, P, J): exact peak / limit of velocity, acceleration, jerk per piece and
-    joint; constraint ids index ``ratios.ravel()``. ``state`` is the cycle state (3, J)
+    joint; constraint ids index ``ratios.ravel()``. ``cycle_state`` is the cycle state (3, J)
     when the problem optimizes it, else None.
     """
 
     def __init__(self, problem: "TimingProblem", durations: np.ndarray,
-                 state: np.ndarray | None = None):
+                 cycle_state: np.ndarray | None = None):
         self.problem = problem
         self.durations = durations
-        self.state = state
-        self.start, self.end = (problem.start, problem.end) if state is None else (state, state)
+        self.cycle_state = cycle_state
+        self.start, self.end = ((problem.start, problem.end) if cycle_state is None
+                                else (cycle_state, cycle_state))
         layout = problem.layout
         self.piece_durations = durations[layout.segment] * layout.fraction
         shape = (3, layout.num_pieces, problem.num_joints)
@@ -211,7 +212,7 @@ class TimingProblem:
     def variables(self, point: TimingPoint) -> np.ndarray:
         z = np.log(point.durations)
         if self.free_cycle_state:
-            z = np.concatenate([z, (point.state / self.limits).ravel()])
+            z = np.concatenate([z, (point.cycle_state / self.limits).ravel()])
         return z
 
     def point(self, z: np.ndarray) -> TimingPoint:

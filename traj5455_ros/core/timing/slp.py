@@ -22,7 +22,7 @@ from scipy.optimize import linprog
 from scipy.sparse import eye as sparse_eye, hstack
 
 from .banded import banded_ratio_jacobian
-from .feasibility import rest_scale, scaled
+from .feasibility import rest_scale, scale_timing
 from .model import ORDERS, Run, TimingPoint, TimingProblem
 
 # Methods whose interpolation response decays along the path: a band of 20 segments
@@ -88,7 +88,7 @@ def _on_limits(point: TimingPoint) -> TimingPoint:
         return point
     factor = rest_scale(point.ratios)
     for _ in range(4):      # a few ulps more if rounding left the peak a hair above
-        candidate = scaled(point, factor)
+        candidate = scale_timing(point, factor)
         if candidate.feasible:
             return candidate
         factor *= 1 + 1e-12

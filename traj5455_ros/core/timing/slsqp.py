@@ -56,7 +56,8 @@ class _ConstraintSlots:
         self.ids = None if 2 * self.size >= total else np.zeros(0, dtype=int)
         self.all = np.arange(total)
 
-    def of(self, point: TimingPoint) -> np.ndarray:
+    def constraint_ids(self, point: TimingPoint) -> np.ndarray:
+        """The ids (into ``point.ratios.ravel()``) SLSQP sees at ``point``, chosen once per point."""
         if point.constraint_ids is None:
             point.constraint_ids = self.all if self.ids is None else self._assign(point.ratios)
         return point.constraint_ids
@@ -102,15 +103,15 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
 
     def objective_gradient(z):
         point = visit(z)
-        return problem.objective_gradient(point, slots.of(point)) / scale
+        return problem.objective_gradient(point, slots.constraint_ids(point)) / scale
 
     def constraints(z):
         point = visit(z)
-        return 1.0 - point.ratios.ravel()[slots.of(point)]
+        return 1.0 - point.ratios.ravel()[slots.constraint_ids(point)]
 
     def constraint_jacobian(z):
         point = visit(z)
-        return -problem.constraint_jacobian(point, slots.of(point))
+        return -problem.constraint_jacobian(point, slots.constraint_ids(point))
 
     def report(z):
         point = visit(z)

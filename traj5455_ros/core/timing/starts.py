@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .feasibility import rest_scale, scaled
+from .feasibility import rest_scale, scale_timing
 from .model import FEASIBILITY_TOLERANCE, ORDERS, TimingPoint, TimingProblem, scan_ratios
 
 # Segments without displacement still need time (to turn around); their share of the
@@ -94,7 +94,7 @@ def starting_points(problem: TimingProblem, shape: TimingPoint, initial: TimingP
     at_rest = np.zeros_like(problem.limits)     # the closed form's reference
     reference = rest_scale(TimingPoint(problem, shape.durations, at_rest).ratios)
     if problem.at_rest or problem.free_cycle_state:
-        starts = [scaled(shape, reference)]
+        starts = [scale_timing(shape, reference)]
         least = starts[0]
     else:
         if not displacements(problem.points, problem.limits).any():
@@ -102,7 +102,7 @@ def starting_points(problem: TimingProblem, shape: TimingPoint, initial: TimingP
             reference = boundary_time_scale(problem.start, problem.end, problem.limits) \
                 / shape.durations.mean()
         starts, least = _window_starts(shape, reference)
-        boundary = _boundary_starts(scaled(shape, reference))
+        boundary = _boundary_starts(scale_timing(shape, reference))
         starts += boundary
         least = min([least, *boundary], key=lambda p: p.max_ratio)
     if initial is not None and initial.feasible:
