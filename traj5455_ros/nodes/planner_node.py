@@ -14,10 +14,10 @@ Interfaces (~ is the node's namespace):
 * pub ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): node state at 1 Hz.
 
 Threads: the stream is a thread of its own. While a request is open or a motion runs it
-wakes on the node's clock (``Clock.sleep_until``: simulated time too) twice per stream
-period, takes the waiting feedback messages from the subscription and, every second time,
-ticks and publishes; idle, it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an
-input wakes it. It never waits behind a callback, and hands the publication of plans and
+wakes on the node's clock (``Clock.sleep_until``: simulated time too)
+``FEEDBACK_POLLS_PER_TICK`` times per stream period, takes the waiting feedback messages
+from the subscription each time and, on the last of them, ticks and publishes; idle, it
+takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input wakes it. It never waits behind a callback, and hands the publication of plans and
 outcomes to a guard condition. Everything else (requests, services, parameters,
 diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
 must not interrupt it), ``~/plan`` beside the rest because it waits for its plan (up to
