@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from random_paths import millimetre_walks
 from traj5455_ros.core import BoundaryState, Limits, interpolate
 from traj5455_ros.core.errors import InfeasibleError
 from traj5455_ros.core.timing import plan_min_time
@@ -25,14 +26,7 @@ def dense_peaks(trajectory, samples=4001):
 @st.composite
 def plans_and_instants(draw):
     """A within-limits minimum-time plan and an instant of it."""
-    count = draw(st.integers(3, 6))
-    # millimetre steps: sub-normal displacements are the optimizer's own test matter
-    steps = draw(st.lists(st.lists(st.integers(-200, 200), min_size=3, max_size=3),
-                          min_size=count - 1, max_size=count - 1))
-    positions = np.vstack([np.zeros(3), np.cumsum(steps, axis=0) / 1000])
-    if np.ptp(positions, axis=0).max() < 1e-3:
-        positions[-1] += 0.05
-    plan = plan_min_time(positions, Limits(*LIMITS))
+    plan = plan_min_time(draw(millimetre_walks(3, (3, 6), 200)), Limits(*LIMITS))
     fraction = draw(st.floats(0.02, 0.98))
     return plan.trajectory, fraction * plan.trajectory.duration
 

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from random_paths import millimetre_walks
 from test_planner import PATH, Simulation, assert_each_request_ends_once
 from traj5455_ros.core import Limits, plan_min_time
 from traj5455_ros.runtime import job as job_module
@@ -104,19 +105,8 @@ def test_running_out_of_memory_names_the_points(monkeypatch):
                             "(max_via_points 1000)")
 
 
-@st.composite
-def paths(draw):
-    count = draw(st.integers(2, 6))
-    steps = draw(st.lists(st.lists(st.integers(-300, 300), min_size=2, max_size=2),
-                          min_size=count - 1, max_size=count - 1))
-    positions = np.vstack([np.zeros(2), np.cumsum(steps, axis=0) / 1000])
-    if np.ptp(positions, axis=0).max() < 1e-3:
-        positions[-1] += 0.05
-    return positions
-
-
 @settings(max_examples=15)
-@given(paths(), st.sampled_from(["5455", "5555"]))
+@given(millimetre_walks(2, (2, 6), 300), st.sampled_from(["5455", "5555"]))
 def test_the_lower_bound_never_exceeds_the_minimum_time(positions, method):
     limits = Limits(velocity=np.array([0.225, 0.4]), acceleration=2.4, jerk=2.4)
     plan = plan_min_time(positions, limits, method)
