@@ -17,6 +17,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -26,6 +27,13 @@ from ..runtime.request import PointData, RequestData
 from ..runtime.stream import Setpoints
 
 NANOSECONDS = 1_000_000_000
+
+# Requests (~/via_points) are events, not states: a burst must arrive whole. Reliable, and
+# deep enough on both ends for this many requests published before the planner's executor
+# gets to them (a writer's KEEP_LAST history drops its oldest unacknowledged sample too).
+REQUEST_QUEUE_DEPTH = 100
+REQUEST_QOS = QoSProfile(depth=REQUEST_QUEUE_DEPTH, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE)
 
 _LEVELS = {Level.OK: DiagnosticStatus.OK, Level.WARN: DiagnosticStatus.WARN,
            Level.ERROR: DiagnosticStatus.ERROR}
@@ -95,8 +103,13 @@ def joint_trajectory(setpoints: Setpoints, clock: ClockEpoch) -> JointTrajectory
     return message
 
 
-def joint_state_values(message: JointState) -> tuple[list[str], list[float]]:
-    return list(message.name), list(message.position)
+def joint_state_values(message: JointState, clock: ClockEpoch
+                       ) -> tuple[list[str], list[float], float | None]:
+    """Names, positions, and the stamp in runtime seconds (None when unset: zero)."""
+    stamp = message.header.stamp
+    nanoseconds = stamp.sec * NANOSECONDS + stamp.nanosec
+    return (list(message.name), list(message.position),
+            clock.seconds(nanoseconds) if nanoseconds else None)
 
 
 def diagnostic_status(level: Level, name: str, message: str,
