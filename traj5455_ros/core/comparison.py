@@ -9,7 +9,7 @@ from .boundary import BoundaryState
 from .errors import InfeasibleError, PlanningError
 from .limits import Limits
 from .metrics import TrajectoryMetrics, trajectory_metrics
-from .optimization import Plan, plan_min_time
+from .timing import Plan, plan_min_time
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from .boundary import BoundaryState
 from .costs import make_cost
 from .errors import InfeasibleError
 from .interpolation import interpolate
-from .optimization import FEASIBILITY_TOLERANCE
+from .timing import FEASIBILITY_TOLERANCE
 from .trajectory import Trajectory
 
 STOP_METHOD = "5455"    # with two via points: imposes v, a, j at both ends

@@ -28,7 +28,7 @@ from ..core.boundary import BoundaryState
 from ..core.errors import InfeasibleError, PlanningError
 from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
-from ..core.optimization import FEASIBILITY_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.timing import GIVEN_TIMING_TOLERANCE, plan_min_time, single_blas_thread
 from ..core.stop import plan_stop
 from ..core.trajectory import Trajectory
 from .bounds import PlanBounds
@@ -134,7 +134,7 @@ def sample_motion(motion: PlannedMotion, joint_names, period: float) -> Setpoint
 def _user_timing(job: PlanningJob) -> Trajectory:
     trajectory = interpolate(job.positions, job.durations, job.method, job.start, job.end)
     ratios = trajectory.peaks().as_array() / job.limits
-    if ratios.max() > 1 + FEASIBILITY_TOLERANCE:
+    if ratios.max() > 1 + GIVEN_TIMING_TOLERANCE:
         order, joint = np.unravel_index(np.argmax(ratios), ratios.shape)
         name = QUANTITIES[order]
         raise InfeasibleError(
