@@ -68,8 +68,11 @@ def scan_ratios(problem: "TimingProblem", timings: np.ndarray) -> np.ndarray:
     ok = np.array([entry is not None for entry in solved])
     ratios = np.full((len(timings), 3, pieces, joints), _UNSOLVED_RATIO)
     if ok.any():
+        # the systems' piece durations: those the coefficients were solved with (the
+        # knot-time differences, see assembly.piece_knots)
         values, _ = piece_peaks(np.concatenate([entry[1] for entry in solved if entry]),
-                                (timings[ok][:, layout.segment] * layout.fraction).ravel())
+                                np.concatenate([entry[0].piece_durations
+                                                for entry in solved if entry]))
         ratios[ok] = np.moveaxis(values.reshape(3, -1, pieces, joints), 1, 0) \
             / problem.limits[:, None, :]
     return ratios
@@ -95,6 +98,8 @@ class TimingPoint:
         solved = solve_timing(problem, durations, self.start, self.end)
         if solved is not None:
             self.system, self.coefficients = solved
+            # the durations the coefficients were solved with (assembly.piece_knots)
+            self.piece_durations = self.system.piece_durations
             values, self.locations = piece_peaks(self.coefficients, self.piece_durations)
             self.ratios = values / problem.limits[:, None, :]
         else:
