@@ -23,8 +23,7 @@ FINDINGS = {
     "complex key": (BASE + "? [a, b]\n: 1\npositions: [[0], [1]]\n",
                     ["not valid YAML: line 3, column 3: a key must be a name"]),
     "400-digit position": (BASE + f"positions: [[0], [{'9' * 400}]]\n",
-                           ["positions[1][0]: must be finite, got the number",
-                            "an integer of 400 digits"]),
+                           ["positions[1][0]: must be finite, got an integer of 400 digits"]),
     "400-digit limit": (BASE.replace("velocity: 1", "velocity: " + "9" * 400)
                         + "positions: [[0], [1]]\n", ["limits.velocity: must be finite"]),
     "5000-digit int": (BASE + f"positions: [[0], [{'9' * 5000}]]\n",
@@ -36,7 +35,7 @@ FINDINGS = {
     "lone surrogate": (BASE.replace("[x]", '["\\ud83d"]') + "positions: [[0], [1]]\n",
                        ["joint_names[0]: holds U+D83D, half of a UTF-16 surrogate pair"]),
     "positions 1e300": (BASE + "positions: [[0], [1e300]]\n",
-                        ["positions: at most 1e+100 in magnitude", "got 1e+300"]),
+                        ["positions: must be at most 1e+100 in magnitude", "got 1e+300"]),
 }
 
 

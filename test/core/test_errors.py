@@ -30,10 +30,12 @@ CASES = [
     ("negative duration", dict(durations=[1, -1, 1, 1]), ["durations", "positive"]),
     ("wrong count", dict(durations=[1, 1, 1]), ["durations", "4 segment durations"]),
     # once a trajectory whose evaluate(0.0) was NaN
-    ("tiny duration", dict(durations=[1e-70, 1, 1, 1]), ["durations: from 1e-30 to 1e+40"]),
-    ("huge position", dict(positions=np.full((5, 2), 1e308)), ["positions: at most 1e+100"]),
+    ("tiny duration", dict(durations=[1e-70, 1, 1, 1]),
+     ["durations: must be from 1e-30 to 1e+40"]),
+    ("huge position", dict(positions=np.full((5, 2), 1e308)),
+     ["positions: must be at most 1e+100"]),
     ("huge start velocity", dict(start=BoundaryState(velocity=1e308)),
-     ["start.velocity: at most 1e+100"]),
+     ["start.velocity: must be at most 1e+100"]),
     ("unknown method", dict(method="quintic"), ["method", "5455"]),
     ("boundary length", dict(start=BoundaryState(velocity=[1.0, 2.0, 3.0])),
      ["start.velocity", "2 (one per joint)"]),
@@ -94,15 +96,16 @@ def test_an_int_beyond_every_float_is_an_input_error_naming_the_field(field):
 
 OUT_OF_RANGE = [
     # (positions, limits, initial durations, words): each refused before planning
-    ([[0.0], [1e300]], Limits(1.0, 1.0, 1.0), None, ["positions: at most 1e+100", "1e+300"]),
-    ([[0.0], [1.0]], Limits(1.0, 1e-300, 1.0), None, ["limits: at least 1e-100"]),
-    ([[0.0], [1.0]], Limits(1e300, 1.0, 1.0), None, ["limits.velocity: at most 1e+100"]),
+    ([[0.0], [1e300]], Limits(1.0, 1.0, 1.0), None,
+     ["positions: must be at most 1e+100", "1e+300"]),
+    ([[0.0], [1.0]], Limits(1.0, 1e-300, 1.0), None, ["limits: must be at least 1e-100"]),
+    ([[0.0], [1.0]], Limits(1e300, 1.0, 1.0), None, ["limits.velocity: must be at most 1e+100"]),
     ([[0.0], [1e90]], Limits(1e-90, 1.0, 1.0), None,
      ["limits.velocity: joint 0 needs at least 1e+180 s", "at most 1e+40 s"]),
     ([[0.0, 0.0], [1.0, 1e60]], Limits(1e30, 1.0, [1.0, 1e-90]), None,
      ["limits.jerk: joint 1 needs at least 1e+50 s"]),
     ([[0.0], [1.0]], Limits(1.0, 1.0, 1.0), [1e50],
-     ["initial_durations: from 1e-30 to 1e+40 s"]),
+     ["initial_durations: must be from 1e-30 to 1e+40 s"]),
 ]
 
 

@@ -253,7 +253,8 @@ def _describe(value) -> str:
     if isinstance(value, list):
         return f"a list of {len(value)}"
     if isinstance(value, (int, float)):
-        return f"the number {brief(value)}"
+        text = brief(value)
+        return text if text.startswith("an integer of") else f"the number {text}"
     return f"a {type(value).__name__}"
 
 

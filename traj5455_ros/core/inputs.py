@@ -57,8 +57,8 @@ def _within_magnitude(array: np.ndarray, field: str,
                       error: type[InputError] = PlanningError) -> np.ndarray:
     largest = np.abs(array).max(initial=0.0)
     if largest > MAX_MAGNITUDE:
-        raise error(f"{field}: at most {MAX_MAGNITUDE:g} in magnitude can be computed with "
-                    f"in floating point, got {largest:.3g}")
+        raise error(f"{field}: must be at most {MAX_MAGNITUDE:g} in magnitude (the range "
+                    f"planning computes in floating point), got {largest:.3g}")
     return array
 
 
@@ -83,9 +83,9 @@ def as_durations(durations, num_segments: int, field: str = "durations") -> np.n
     if np.any(array <= 0):
         raise PlanningError(f"{field}: must be positive, got {array.min():g}")
     if array.min() < MIN_DURATION or array.max() > MAX_DURATION:
-        raise PlanningError(f"{field}: from {MIN_DURATION:g} to {MAX_DURATION:g} s can be "
-                            f"computed with in floating point, got {array.min():.3g} to "
-                            f"{array.max():.3g}")
+        raise PlanningError(f"{field}: must be from {MIN_DURATION:g} to {MAX_DURATION:g} s "
+                            f"(the range planning computes in floating point), got "
+                            f"{array.min():.3g} to {array.max():.3g}")
     return array
 
 
@@ -112,8 +112,8 @@ def check_planning_range(points: np.ndarray, limits: np.ndarray) -> None:
     """
     smallest = limits.min()
     if smallest < MIN_LIMIT:
-        raise PlanningError(f"limits: at least {MIN_LIMIT:g} can be planned in floating "
-                            f"point, got {smallest:.3g}")
+        raise PlanningError(f"limits: must be at least {MIN_LIMIT:g} (the range planning "
+                            f"computes in floating point), got {smallest:.3g}")
     travel = np.abs(np.diff(points, axis=0)).max(axis=0, initial=0.0)
     scales = np.stack([travel / limits[0], np.sqrt(travel / limits[1]),
                        np.cbrt(travel / limits[2])])
