@@ -7,4 +7,9 @@ share, ``traj5455_ros.nodes`` the only modules that import rclpy, ``traj5455_ros
 ``traj5455`` command.
 """
 
-__version__ = "0.1.0"
+from importlib.metadata import PackageNotFoundError, version
+
+try:    # package.xml's version, which setup.py reads
+    __version__ = version(__name__)
+except PackageNotFoundError:        # a source tree on sys.path, never installed
+    __version__ = "unknown"

@@ -7,7 +7,7 @@ import sys
 
 from traj5455_ros.cases.case_file import Case, RepetitiveCase, load_case_file
 from traj5455_ros.cases.case_planning import PlannedCase, plan_case
-from traj5455_ros.core import check_limits
+from traj5455_ros.core import peak_ratios
 from traj5455_ros.core.costs import COSTS
 from traj5455_ros.core.methods import METHODS
 
@@ -98,7 +98,7 @@ def document(case: Case | RepetitiveCase, planned: PlannedCase) -> dict:
         "durations": trajectory.durations,
         "peaks": {name: getattr(peaks, name) for name in QUANTITY_NAMES[1:]},
         "limits": {name: limits[order] for order, name in enumerate(QUANTITY_NAMES[1:])},
-        "peak_ratio": float(check_limits(trajectory, case.limits).max()),
+        "peak_ratio": float(peak_ratios(trajectory, case.limits).max()),
         "compute_seconds": planned.compute_seconds,
         "iterations": planned.iterations,
         "status": planned.status,

@@ -39,8 +39,8 @@ class Segment:
 
     def state(self, t: float) -> np.ndarray:
         """(4, J) position, velocity, acceleration, jerk at clock time t in the segment."""
-        return self.trajectory.state(min(max(t - self.start_time, 0.0),
-                                         self.trajectory.duration))
+        return self.trajectory.kinematics(min(max(t - self.start_time, 0.0),
+                                              self.trajectory.duration))
 
 
 class Timeline:
@@ -55,6 +55,13 @@ class Timeline:
         # when the last segment ends (None: nothing planned yet); kept after the segments
         # are dropped, so the stream can still send its final message late
         self.end_time: float | None = None
+
+    def snapshot(self) -> "Timeline":
+        """A copy that later splices of this timeline leave alone."""
+        copy = Timeline(self.num_joints)
+        copy.segments, copy.rest_position = list(self.segments), self.rest_position
+        copy.version, copy.end_time = self.version, self.end_time
+        return copy
 
     def segment_at(self, t: float) -> Segment | None:
         for segment in self.segments:
