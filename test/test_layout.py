@@ -28,9 +28,6 @@ REPOSITORY = ROOT.parent
 DOC_CITATION = re.compile(r"\bdocs/([\w.-]+\.md)\b")
 # files that are not ours to cite: reference notes a user of the package does not have
 FOREIGN_DOCS = re.compile(r"5455-method\.md|ros-notes\.md|shared/docs")
-# Being split into core/timing/ on another branch, whose content this one leaves alone:
-# its two citations of 5455-method.md become docs/method.md there. Remove after the merge.
-CITATIONS_PENDING = {"traj5455_ros/core/optimization.py"}
 
 BELOW_TOP = {"core", "common", "runtime", "cases", "simulation", "share"}
 ALLOWED = {
@@ -192,8 +189,7 @@ def test_comments_cite_only_docs_that_exist():
             continue
         for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             where = f"{path.relative_to(REPOSITORY)}:{number}"
-            if FOREIGN_DOCS.search(line) and \
-                    str(path.relative_to(REPOSITORY)) not in CITATIONS_PENDING:
+            if FOREIGN_DOCS.search(line):
                 problems.append(f"{where}: cites a note outside the repository; cite docs/")
             for name in DOC_CITATION.findall(line):
                 if not (REPOSITORY / "docs" / name).is_file():

@@ -15,7 +15,7 @@ import pytest
 from traj5455_ros.cases.case_file import load_case_file, parse_case
 from traj5455_ros.cases.case_request import case_request
 from traj5455_ros.common.parameter_schema import ParameterError
-from traj5455_ros.core.optimization import plan_min_time
+from traj5455_ros.core.timing import plan_min_time
 from traj5455_ros.core.stop import plan_stop
 from traj5455_ros.runtime.outcome import Outcome
 from traj5455_ros.runtime.parameters import PlannerParameters

@@ -4,8 +4,9 @@ planned with the paper's three phases."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
-from ..core import PlanningError, Trajectory, plan_min_time, plan_repetitive
+from ..core import PlanningError, Progress, Trajectory, plan_min_time, plan_repetitive
 from .case_file import Case, RepetitiveCase
 
 
@@ -23,11 +24,13 @@ class PlannedCase:
     phases: list[dict] = field(default_factory=list)
 
 
-def plan_case(case: Case | RepetitiveCase, method: str, cost: str = "time") -> PlannedCase:
-    """``case`` planned with ``method``; a repetitive case for minimum time only."""
+def plan_case(case: Case | RepetitiveCase, method: str, cost: str = "time",
+              progress: Callable[[Progress], object] | None = None) -> PlannedCase:
+    """``case`` planned with ``method``; a repetitive case for minimum time only.
+    ``progress`` is ``plan_min_time``'s (a via-point case's solver iterations)."""
     if isinstance(case, Case):
         plan = plan_min_time(case.positions, case.limits, method, case.start, case.end,
-                             cost=cost)
+                             cost=cost, progress=progress)
         return PlannedCase(plan.trajectory, plan.method, plan.cost, plan.compute_seconds,
                            plan.iterations, plan.status)
     if cost != "time":

@@ -1,0 +1,182 @@
+"""``plan_min_time``: the fastest timing of a method's trajectory within per-joint limits.
+
+The measured advice of docs/method.md is followed: scaled objective, chord-length start
+scaled in closed form onto the limits, one BLAS thread, several starts when the boundary
+state is not rest.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..boundary import BoundaryState
+from ..costs import make_cost
+from ..errors import InfeasibleError, PlanningError
+from ..inputs import as_durations, check_planning_range
+from ..interpolation import boundary_derivatives, check_points
+from ..limits import Limits
+from ..assembly import COEFFICIENTS_PER_PIECE
+from ..methods import get_method
+from ..trajectory import Trajectory
+from .blas import single_blas_thread
+from .feasibility import check_boundary_feasible, feasible_step, infeasible_message
+from .model import GIVEN_TIMING_TOLERANCE, TimingPoint, TimingProblem
+from .progress import Watch
+from .slp import DECAYING_METHODS, slp_applies, slp_serves, solve_slp
+from .slsqp import slsqp_constraint_count, solve_slsqp
+from .starts import chord_timing, displacements, starting_points
+
+# every piece well defined for a streamer while costing nothing noticeable.
+TRIVIAL_SEGMENT_DURATION = 1e-3
+# Plans whose dense Jacobian (SLSQP's) would need more memory than this are refused up
+# front rather than failing with MemoryError after minutes.
+PLANNING_MEMORY_BOUND = 4 * 2 ** 30
+# A solver's stopping point at most this far outside the limits (relative) is restored
+# by SLP when the closed-form or Newton step cannot.
+_RESTORE_REACH = 1e-3
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned trajectory and how the planner got there.
+
+    ``status``: "optimal" (SLSQP converged), "not_converged" (stopped early; the plan is
+    still within the limits), or "trivial" (no motion: any timing is exact).
+    ``cost`` is the cost's name and ``objective`` its value at ``durations``.
+    """
+
+    trajectory: Trajectory
+    durations: np.ndarray       # (N-1,) seconds
+    total_time: float
+    iterations: int
+    compute_seconds: float
+    status: str
+    method: str
+    cost: str
+    objective: float
+
+
+def dense_jacobian_bytes(problem: TimingProblem) -> int:
+    """Memory of SLSQP's dense Jacobian and its adjoint solves: constraints × pieces."""
+    pieces = problem.layout.num_pieces
+    constraints = slsqp_constraint_count(problem)
+    return 8 * constraints * ((2 * COEFFICIENTS_PER_PIECE + 6) * pieces + problem.num_segments)
+
+
+def check_memory(problem: TimingProblem) -> None:
+    """PlanningError up front when the plan would need more than PLANNING_MEMORY_BOUND."""
+    if slp_applies(problem):
+        return      # linear in N (banded Jacobian in bounded chunks)
+    need = dense_jacobian_bytes(problem)
+    if need > PLANNING_MEMORY_BOUND:
+        hint = ("; method '5555' plans long paths in memory linear in N"
+                if problem.method.name not in DECAYING_METHODS else "")
+        raise PlanningError(
+            f"positions: {problem.num_points} via points need about {need / 2**30:.3g} GiB "
+            f"to plan with method {problem.method.name!r} and cost {problem.cost.name!r}, "
+            f"above the bound of {PLANNING_MEMORY_BOUND / 2**30:g} GiB{hint}")
+
+
+def optimize_timing(problem: TimingProblem, context: str = "limits",
+                    initial: np.ndarray | None = None, solver=None
+                    ) -> tuple[TimingPoint, int, bool]:
+    """The best feasible point over all starts: (point, solver iterations, converged).
+
+    ``initial`` (S,): durations to start from as well, if they are within the limits up to
+    GIVEN_TIMING_TOLERANCE (then moved exactly inside); the result is then never worse by
+    the cost than they are. ``solver``: ``solve_slp`` or ``solve_slsqp``; by default SLP
+    where it applies (``slp_applies``), else SLSQP (the full optimizer, also the
+    benchmarks' reference).
+    """
+    # a free cycle state starts at rest
+    state = np.zeros_like(problem.limits) if problem.free_cycle_state else None
+    shape = TimingPoint(problem, chord_timing(problem.points, problem.limits), state)
+    given = None
+    if initial is not None:
+        given = TimingPoint(problem, initial, state)
+        # a timing within the limits but for round-off is moved onto them, not ignored
+        given = feasible_step(given) if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None
+    starts, least = starting_points(problem, shape, given)
+    solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
+    found, iterations = [], 0
+    for start in starts:
+        run = solve(problem, start)
+        iterations += run.iterations
+        least = min([least, run.point], key=lambda p: p.max_ratio)
+        # SLSQP may stop a hair outside the limits: step back inside, or fall back on
+        # the best feasible point it evaluated (the start itself, at worst)
+        candidates = [p for p in (feasible_step(run.point), run.best_feasible) if p]
+        if not candidates and run.point.max_ratio <= 1 + _RESTORE_REACH and slp_serves(problem):
+            # next to a millisecond segment one Newton step can miss; the elastic LP steps
+            # of SLP find the way in (SLSQP's stopping point differed by 1e-7 between
+            # scipy 1.11 and 1.17 there, inside in one and a hair outside in the other)
+            restored = solve_slp(problem, run.point)
+            iterations += restored.iterations
+            candidates = [p for p in (restored.best_feasible,) if p]
+        if candidates:
+            found.append((min(candidates, key=lambda p: p.objective), run.converged))
+    if not found:
+        raise InfeasibleError(infeasible_message(least, context))
+    point, converged = min(found, key=lambda pair: pair[0].objective)
+    return point, iterations, converged
+
+
+def plan_min_time(positions, limits: Limits, method: str = "5455",
+                  start: BoundaryState = BoundaryState(), end: BoundaryState = BoundaryState(),
+                  cost: str = "time", *, initial_durations: np.ndarray | None = None,
+                  progress=None, max_compute_time: float | None = None,
+                  **cost_options) -> Plan:
+    """The timing of ``method`` through ``positions`` that minimizes ``cost`` within ``limits``.
+
+    positions: (N, J) or (N,) via points. ``cost``: "time" (Σh), "time_jerk"
+    (time_weight·Σh + jerk_weight·∫‖jerk‖² dt) or "time_energy" (acceleration instead of
+    jerk, weight ``energy_weight``); weights default to 1. ``initial_durations`` (N-1,)
+    positive seconds, optional: a timing to start from as well (e.g. the running plan's
+    remaining one when splicing); if it is within the limits (up to round-off,
+    GIVEN_TIMING_TOLERANCE, then moved exactly onto them) the plan is never worse by
+    ``cost``, otherwise it is ignored. A joint displacement below ``motion_tolerance``
+    counts as no motion. The returned trajectory's exact peaks are within the limits.
+
+    ``progress``: called with a ``Progress`` (iteration, objective, violation, elapsed)
+    after every solver iteration; returning True abandons the plan. ``max_compute_time``
+    (s): past it the plan is abandoned at the next evaluation. Either raises
+    PlanningAbandoned (a PlanningError naming ``progress`` or ``max_compute_time``).
+    Raises PlanningError for bad input (also, up front, for a plan that would need more
+    than PLANNING_MEMORY_BOUND) and InfeasibleError, naming the joint and the quantity,
+    when no timing satisfies the limits.
+    """
+    clock = time.perf_counter()
+    spec = get_method(method)
+    points = check_points(positions)
+    if not isinstance(limits, Limits):
+        raise PlanningError(f"limits: must be a Limits, got {type(limits).__name__}")
+    table = limits.per_joint(points.shape[1])
+    start_state, end_state = boundary_derivatives(spec, points.shape[1], start, end)
+    objective = make_cost(cost, cost_options)
+    initial = None if initial_durations is None else \
+        as_durations(initial_durations, len(points) - 1, "initial_durations")
+    check_boundary_feasible(start_state, end_state, table)
+    check_planning_range(points, table)
+    problem = TimingProblem(spec, points, table, start_state, end_state, objective,
+                            watch=Watch(progress, max_compute_time))
+    if max_compute_time is not None and not max_compute_time > 0:
+        raise PlanningError(f"max_compute_time: must be a positive number of seconds, got "
+                            f"{max_compute_time!r}")
+    check_memory(problem)
+    with single_blas_thread():
+        if problem.at_rest and not displacements(points, table).any():
+            point = TimingPoint(problem, np.full(problem.num_segments, TRIVIAL_SEGMENT_DURATION))
+            # round-off motion between equal points can still exceed a tiny limit
+            point = feasible_step(point) or point
+            iterations, status = 0, "trivial"
+        else:
+            point, iterations, converged = optimize_timing(problem, initial=initial)
+            status = "optimal" if converged else "not_converged"
+    trajectory = point.trajectory()
+    return Plan(trajectory=trajectory, durations=trajectory.durations,
+                total_time=trajectory.duration, iterations=iterations,
+                compute_seconds=time.perf_counter() - clock, status=status,
+                method=spec.name, cost=objective.name, objective=point.objective)
