@@ -107,7 +107,11 @@ class PlannerNode(Node):
         self._wake = threading.Event()       # an input arrived: the stream may have work
         self._stream_thread = threading.Thread(target=self._stream, name="stream",
                                                args=(parameters.period,))
-        self._stream_thread.start()
+        # Started by the executor's first callback, not here: a Ctrl-C while the node is
+        # being built leaves no node to close, and a thread nobody stops would keep the
+        # interpreter from exiting.
+        self._stream_start_lock = threading.Lock()
+        self._stream_starter = self.create_timer(0.0, self._start_stream)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
@@ -116,9 +120,11 @@ class PlannerNode(Node):
 
     def close(self) -> None:
         """Stop the stream thread and the planning worker."""
-        self._streaming = False
+        with self._stream_start_lock:
+            self._streaming = False
         self._wake.set()
-        self._stream_thread.join()
+        if self._stream_thread.ident is not None:
+            self._stream_thread.join()
         self._feedback_node.destroy_node()
         self._planner.close()
 
@@ -166,6 +172,12 @@ class PlannerNode(Node):
         response.success = True
         self._publish_events()
         return response
+
+    def _start_stream(self) -> None:
+        self._stream_starter.cancel()
+        with self._stream_start_lock:
+            if self._streaming and self._stream_thread.ident is None:
+                self._stream_thread.start()
 
     def _stream(self, period: float) -> None:
         """The stream thread until ``close``: while the runtime has work, it takes the
