@@ -44,7 +44,7 @@ ALLOWED = {
     "share": set(),
 }
 SIMULATION_MODEL = {"gantry_model", "gantry_parameters", "gantry_command", "step_clock"}
-SIMULATION_HARNESS = {"closed_loop", "execution_metrics", "case_simulation"}
+SIMULATION_HARNESS = {"closed_loop", "execution_metrics", "case_simulation", "method_comparison"}
 HARNESS_ALLOWED = ALLOWED["simulation"] | {"runtime", "cases"}
 
 ROS_PACKAGES = {"rclpy", "rcl", "rmw", "launch", "launch_ros", "launch_testing",
@@ -172,7 +172,7 @@ def test_the_rules_catch_each_kind_of_violation():
         ("traj5455_ros.simulation.case_simulation", "from ..cases.case_file import Case"),
         ("traj5455_ros.nodes.planner_node", "import rclpy\nfrom ..runtime import planner"),
         ("traj5455_ros.cli", "from traj5455_ros import __version__"),
-        ("traj5455_ros.core.timing", "from . import solver\nfrom ..assembly import W"),
+        ("traj5455_ros.core.timing", "from . import solver\nfrom ..assembly import System"),
     }
     for module, source in allowed:
         assert violations(module, module.count(".") == 1 or "timing" in module, source,

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
+from numbers import Integral
 
 import numpy as np
 from scipy.interpolate import PPoly
 
-from .assembly import W
+from .assembly import COEFFICIENTS_PER_PIECE, FALLING, piece_knots
 from .errors import EvaluationError, PlanningError
+from .inputs import as_float_array
 from .methods import Layout
 from .peaks import piece_peaks
 
@@ -18,6 +20,42 @@ from .peaks import piece_peaks
 _TIME_SLACK = 1e-9
 # Parts of a concatenation must meet to this relative precision (rounding of the solves).
 _JUNCTION_TOLERANCE = 1e-9
+# Position to jerk must be continuous to this precision, relative to the peaks beside each
+# knot (to the joint's largest position for positions), as evaluate and the PPoly give them.
+CONTINUITY_TOLERANCE = 1e-9
+_CHECKED_ORDERS = 4     # position, velocity, acceleration, jerk
+# Evaluation error per unit of the magnitude of the terms summed: measured up to 0.3 ulp
+# on the worst accepted and refused timings, with margin.
+_EVALUATION_ROUNDING = 8 * np.finfo(float).eps
+# Motion this small next to the joint's largest (1e-26 m in a 5e-8 s piece of a 0.05 m
+# move) is rounding noise of the solve, not a place where continuity can be relative.
+_NEGLIGIBLE = 1e-15
+# Normalized values this small have no relative precision left (subnormal products):
+# motion of 1e-300 m is no motion, and its rounding breaks nothing.
+_SUBNORMAL = np.finfo(float).tiny / np.finfo(float).eps
+
+
+def _end_sums() -> np.ndarray:
+    """(13, 12) on [ĉ; |ĉ|]: derivatives 0-3 at s = 1, the magnitudes of their terms,
+    derivatives 0-3 at s = 0, and the position at s = 1/2."""
+    falling = FALLING[:_CHECKED_ORDERS]
+    none = np.zeros_like(falling)
+    starts = np.zeros_like(falling)
+    np.fill_diagonal(starts, np.diagonal(falling))
+    middle = 0.5 ** np.arange(COEFFICIENTS_PER_PIECE)
+    return np.block([[falling, none], [none, falling], [starts, none],
+                     [middle, np.zeros(COEFFICIENTS_PER_PIECE)]])
+
+
+_END_SUMS = _end_sums()
+
+
+@lru_cache(maxsize=256)
+def _joined_orders(layout: Layout) -> np.ndarray:
+    """(orders, P, 1): where a piece's end must meet the next piece (up to the knot's
+    continuity) or the imposed end state (the last piece)."""
+    joined = np.append(layout.continuity, layout.end_orders)
+    return (np.arange(_CHECKED_ORDERS)[:, None] <= joined[None, :])[:, :, None]
 
 
 @dataclass(frozen=True)
@@ -40,20 +78,84 @@ class Trajectory:
     """
 
     def __init__(self, method: str, layout: Layout, durations: np.ndarray,
-                 normalized: np.ndarray):
+                 normalized: np.ndarray, end_state: np.ndarray | None = None):
+        """``end_state`` (1 + layout.end_orders, J): the position and derivatives imposed
+        at the end, checked against the last piece when given."""
         self.method = method
         self.layout = layout
         self.durations = durations                       # (N-1,) via-to-via seconds
-        self.breakpoints = np.concatenate([[0.0], np.cumsum(durations)])   # (N,)
-        self.piece_durations = durations[layout.segment] * layout.fraction  # (P,)
-        self.knots = np.concatenate([[0.0], np.cumsum(self.piece_durations)])  # (P+1,)
-        self.knots[-1] = self.breakpoints[-1]
-        self.normalized = normalized                     # (P, W, J) coefficients in s = τ/h
-        local = normalized / self.piece_durations[:, None, None] ** np.arange(W)[:, None]
+        # (P+1,) and (P,): the pieces last exactly the differences of their knots
+        self.knots, self.piece_durations = piece_knots(layout, durations)
+        via = np.concatenate([[0], 1 + np.flatnonzero(layout.via_knot), [layout.num_pieces]])
+        self.breakpoints = self.knots[via]               # (N,) via point times
+        self.normalized = normalized                     # (P, 6, J) coefficients in s = τ/h
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            local = (normalized / self.piece_durations[:, None, None]
+                     ** np.arange(COEFFICIENTS_PER_PIECE)[:, None])
+        if not np.isfinite(local).all():
+            piece = int(np.argmax(~np.isfinite(local).all(axis=(1, 2))))
+            raise PlanningError(
+                f"durations: segment {int(layout.segment[piece])} lasts "
+                f"{self.piece_durations[piece]:.3g} s, too short for its polynomial in "
+                f"seconds to be a floating-point number")
+        self._check_continuity(end_state)
         self._ppoly = PPoly(local[:, ::-1].transpose(1, 0, 2), self.knots, extrapolate=False)
+
+    def _check_continuity(self, end_state: np.ndarray | None) -> None:
+        """Refuse a timing whose polynomials cancel beyond what floating point can hold.
+
+        A piece's value of derivative m near its end is a sum of terms, and evaluating it
+        (here, in evaluate, in the PPoly) errs by a few ulps of the terms' magnitudes.
+        Where durations side by side differ by 1e5 or more, or 5455's undamped mode grows
+        along an uneven timing, terms of 1e12 sum to 1: the pieces then no longer meet
+        to CONTINUITY_TOLERANCE of the values beside each knot (or to _NEGLIGIBLE of the
+        joint's largest value, where the values beside a knot are smaller still).
+        """
+        h = self.piece_durations
+        pieces, _, joints = self.normalized.shape
+        orders = _CHECKED_ORDERS
+        # coefficient-major (6, P·J) and its magnitudes: every sum below in one product
+        rows = np.moveaxis(self.normalized, 1, 0).reshape(COEFFICIENTS_PER_PIECE, -1)
+        sums = (_END_SUMS @ np.concatenate([rows, np.abs(rows)])).reshape(-1, pieces, joints)
+        # (orders, P, J) in seconds: each derivative at the piece's end, the magnitude of
+        # the terms summed for it, and what the piece starts with
+        per_second = h[None, :, None] ** -np.arange(orders)[:, None, None]
+        ends = sums[:orders] * per_second
+        starts = sums[2 * orders:3 * orders] * per_second
+        # rounding, and what the solve misses at each knot and at the imposed end state
+        error = _EVALUATION_ROUNDING * sums[orders:2 * orders] * per_second
+        error[:, :-1] += np.abs(ends[:, :-1] - starts[:, 1:])
+        if end_state is not None:
+            error[:len(end_state), -1] += np.abs(ends[:len(end_state), -1] - end_state)
+        # |q| at both ends and the middle (at most its largest over the piece), the peaks
+        position = np.abs(sums[[0, 2 * orders, 3 * orders]]).max(axis=0)
+        values = np.concatenate([position[None], self.piece_peaks[0]])
+        beside = values.copy()
+        np.maximum(values[:, :-1], values[:, 1:], out=beside[:, :-1])
+        np.maximum(beside, _NEGLIGIBLE * values.max(axis=1, keepdims=True), out=beside)
+        broken = (_joined_orders(self.layout)
+                  & (error > CONTINUITY_TOLERANCE * beside + _SUBNORMAL * per_second))
+        if broken.any():
+            order, piece, joint = np.unravel_index(np.argmax(broken), broken.shape)
+            neighbours = h[max(piece - 1, 0):piece + 2]
+            raise PlanningError(
+                f"durations: too uneven for floating point: rounding breaks continuity by "
+                f"more than {CONTINUITY_TOLERANCE:g} at the end of segment "
+                f"{int(self.layout.segment[piece])} ({h[piece]:.3g} s, beside "
+                f"{neighbours.min():.3g} to {neighbours.max():.3g} s; derivative {order} of "
+                f"joint {joint})")
+
+    def __repr__(self) -> str:
+        return (f"Trajectory(method={self.method!r}, via_points={len(self.breakpoints)}, "
+                f"joints={self.num_joints}, duration={self.duration:.6g} s)")
+
+    def __call__(self, t, nu: int = 0) -> np.ndarray:
+        """``evaluate(t, nu)``, called as scipy's PPoly is."""
+        return self.evaluate(t, nu)
 
     @property
     def duration(self) -> float:
+        """Total time from the first via point to the last, seconds."""
         return float(self.breakpoints[-1])
 
     @property
@@ -62,16 +164,17 @@ class Trajectory:
 
     def evaluate(self, t, derivative: int = 0) -> np.ndarray:
         """The derivative-th time derivative at times t: (len(t), J), or (J,) for scalar t."""
-        if derivative not in range(W):
-            raise EvaluationError(f"derivative: must be 0 to {W - 1}, got {derivative!r}")
-        times = np.asarray(t, dtype=float)
+        if not (isinstance(derivative, Integral) and 0 <= derivative < COEFFICIENTS_PER_PIECE):
+            raise EvaluationError(f"derivative: must be an integer 0 to {COEFFICIENTS_PER_PIECE - 1}, "
+                                  f"got {derivative!r}")
+        times = as_float_array(t, "t", EvaluationError)
         slack = _TIME_SLACK * max(1.0, self.duration)
         if not np.all((times >= -slack) & (times <= self.duration + slack)):
             raise EvaluationError(
                 f"t: must lie in [0, {self.duration:g}] s (the trajectory's duration)")
         return self._ppoly(np.clip(times, 0.0, self.duration), nu=derivative)
 
-    def state(self, t: float) -> np.ndarray:
+    def kinematics(self, t: float) -> np.ndarray:
         """(4, J) position, velocity, acceleration and jerk at time t."""
         return np.stack([self.evaluate(t, d) for d in range(4)])
 
@@ -106,7 +209,7 @@ class Trajectory:
                                     f"{after.num_joints} joints cannot follow {method!r} "
                                     f"with {before.num_joints}")
             orders = min(before.layout.end_orders, after.layout.start_orders)
-            leaving, entering = before.state(before.duration), after.state(0.0)
+            leaving, entering = before.kinematics(before.duration), after.kinematics(0.0)
             scale = np.maximum(np.abs(leaving), np.abs(entering)).max(axis=1, keepdims=True)
             if np.any(np.abs(leaving - entering)[:orders + 1] > _JUNCTION_TOLERANCE
                       * np.maximum(scale[:orders + 1], 1.0)):
