@@ -135,3 +135,19 @@ def test_the_sample_count_bounds_the_samples_the_worker_makes(rate):
     result = job_module.run_job(planning_job(1, request, start, parameters))
     count = PlanBounds.of(parameters).sample_count(result.motion.duration)
     assert len(result.samples.time_from_start) in (count - 1, count)
+
+
+def test_a_thread_worker_is_stopped_by_the_optimizer_at_max_compute_time():
+    # a thread cannot be killed: the optimizer itself abandons the plan at the deadline
+    from traj5455_ros.runtime.planner import Planner
+    from traj5455_ros.runtime.worker import PlanningWorker
+    from traj5455_ros.simulation.closed_loop import InlineExecutor
+    parameters = PlannerParameters.from_values({"worker": "thread", "max_compute_time": 0.001})
+    planner = Planner(parameters, PlanningWorker(InlineExecutor))
+    walk = np.cumsum(np.random.default_rng(0).uniform(-0.05, 0.05, (60, 3)), axis=0)
+    request_id = planner.submit(RequestData(JOINTS, points(walk.tolist())), 0.0)
+    planner.tick(0.01)
+    (event,) = [e for e in planner.take_events() if e.request_id == request_id]
+    assert event.outcome is Outcome.REJECTED
+    assert event.reason.startswith("max_compute_time: planning took longer than 0.001 s")
+    planner.close()

@@ -13,8 +13,10 @@ bound, as early as the bound can be known:
 * when its job is built, the same lower bound with the start position prepended;
 * when planned, the plan's actual duration, before anything is sampled.
 
-``max_compute_time`` is the worker's (``worker.py``): a plan still computing then is
-abandoned.
+``max_compute_time`` is enforced twice: the optimizer abandons a plan past it at its next
+evaluation (``core.timing``'s ``PlanningAbandoned``), which is what stops a thread worker,
+and the worker kills a process still computing then (``worker.py``), which also catches a
+plan stuck in one long step.
 """
 
 from __future__ import annotations
@@ -35,12 +37,13 @@ class PlanBounds:
     max_via_points: int
     max_duration: float
     max_planned_trajectory_points: int
+    max_compute_time: float
 
     @classmethod
     def of(cls, parameters) -> "PlanBounds":
         """The bounds of a ``PlannerParameters``."""
         return cls(parameters.period, parameters.max_via_points, parameters.max_duration,
-                   parameters.max_planned_trajectory_points)
+                   parameters.max_planned_trajectory_points, parameters.max_compute_time)
 
     def sample_count(self, duration: float) -> float:
         """Points of a plan of ``duration`` s sampled every period, its exact end included."""

@@ -147,7 +147,8 @@ def _user_timing(job: PlanningJob) -> Trajectory:
 def _minimum_time(job: PlanningJob, positions: np.ndarray, start: BoundaryState,
                   initial_durations: np.ndarray | None = None):
     return plan_min_time(positions, Limits(*job.limits), job.method, start, job.end,
-                         job.cost, initial_durations=initial_durations, **job.cost_options)
+                         job.cost, initial_durations=initial_durations,
+                         max_compute_time=job.bounds.max_compute_time, **job.cost_options)
 
 
 def _plan_motion(job: PlanningJob) -> PlannedMotion:

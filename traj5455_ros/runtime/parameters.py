@@ -94,8 +94,8 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("worker", "string", "process",
                   "Where plans are computed: a separate process keeps the stream's timing "
                   "(the GIL), and a cancel, a newer request or max_compute_time terminates "
-                  "a running plan there (a warm spare process takes over at once); in a "
-                  "thread a running plan cannot be stopped and finishes, unused, first",
+                  "a running plan there (a warm spare process takes over at once); a "
+                  "thread cannot be killed: its plan runs on, unused, up to max_compute_time",
                   choices=WORKERS, read_only=True),
     ParameterSpec("max_via_points", "integer", 1000,
                   "Requests with more via points are rejected on arrival", minimum=2,

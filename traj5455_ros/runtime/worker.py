@@ -9,8 +9,9 @@ A running job is stopped — by a cancel, a newer request, or ``max_compute_time
 the executor can ``terminate``: the process executor kills its process (SLSQP has no
 hook to interrupt it, and a 5000-point plan runs for minutes) and a warm spare process,
 started beforehand, takes the next job at once while a new spare starts in the
-background. A thread cannot be killed: there the job runs to its end, its result
-dropped, and the next job waits for it.
+background. A thread cannot be killed: there the job runs on, its result dropped, until
+it ends or the optimizer abandons it at ``max_compute_time`` (``bounds.py``), and the next
+job waits for it.
 
 Thread or process: planning is mostly Python, which holds the GIL, so a thread worker
 delays the stream's timer; a process worker does not, at the cost of pickling the job
