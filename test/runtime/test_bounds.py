@@ -40,6 +40,9 @@ EXTREMES = [
      "points: 5000 via points, beyond max_via_points 1000"),
     (points([[0, 0, 0], [1e4, 0, 0]]), {"max_duration": 1e6},
      "would hold 4444446 points, beyond max_planned_trajectory_points 100000"),
+    # malformed, during a long plan: rejected as fast (issue 14: 52.8 s behind a plan)
+    (points([[0, float("nan"), 0], [0.1, 0, 0]]), {},
+     "points[0].positions: must be finite (found NaN or inf)"),
     (points([[0, 0, 0], [0.1, 0, 0]], [0.0, 2000.0]), {"publish_rate": 1000.0,
                                                         "max_duration": 1e4},
      "at 1000 Hz would hold 2000002 points, beyond max_planned_trajectory_points"),
