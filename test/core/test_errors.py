@@ -155,3 +155,14 @@ def test_hostile_requests_plan_or_raise_one_input_error_naming_the_field():
                 call_api(function, kwargs)
             except InputError as error:
                 assert names_a_field(str(error)), f"{description}: {error}"
+
+
+def test_a_valid_start_state_plans_without_a_warning():
+    # with scipy 1.11, SLSQP warned "Values in x were outside bounds" on this request
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            plan_min_time([[-0.099], [0.593], [-0.539], [-0.896]], Limits(1.0, 2.0, 4.0), "5555",
+                          start=BoundaryState(velocity=-1.0))
+        except PlanningError as error:      # infeasible is an answer; a warning is not
+            assert names_a_field(str(error)), error

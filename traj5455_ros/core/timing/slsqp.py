@@ -9,6 +9,8 @@ gave the same optimum at a fraction of the cost.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy.optimize import minimize
 
@@ -117,12 +119,16 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
         problem.watch.iteration(point.objective, point.max_ratio)
 
     z0 = problem.variables(start)
-    result = minimize(objective, z0, jac=objective_gradient, callback=report,
-                      method="SLSQP", bounds=problem.bounds(start),
-                      constraints={"type": "ineq", "fun": constraints,
-                                   "jac": constraint_jacobian},
-                      options={"maxiter": _iteration_cap(start, len(z0)),
-                               "ftol": _FTOL if len(z0) < _LONG_VARIABLES else _LONG_FTOL})
+    with warnings.catch_warnings():
+        # scipy < 1.12 warns when a line-search step leaves the bounds, and clips it back:
+        # nothing a caller can act on (issue 14: a valid start state printed it)
+        warnings.filterwarnings("ignore", "Values in x were outside bounds", RuntimeWarning)
+        result = minimize(objective, z0, jac=objective_gradient, callback=report,
+                          method="SLSQP", bounds=problem.bounds(start),
+                          constraints={"type": "ineq", "fun": constraints,
+                                       "jac": constraint_jacobian},
+                          options={"maxiter": _iteration_cap(start, len(z0)),
+                                   "ftol": _FTOL if len(z0) < _LONG_VARIABLES else _LONG_FTOL})
     return Run(visit(result.x), best[0] if best else None, int(result.nit),
                 bool(result.success))
 
