@@ -23,6 +23,10 @@ traj5455_planner:
     max_tracking_error: 0.05        # m
     feedback_timeout: 0.5           # s
     worker: 'process'               # process or thread
+    goal_timing: 'retime'           # ~/follow_joint_trajectory: retime (minimum time) or keep
+    path_position_tolerance: 0.0    # m, 0: not checked
+    goal_position_tolerance: 0.0    # m, 0: not checked
+    goal_time_tolerance: 1.0        # s
     # row-major N x J, joint_names order: pick, lift, leave, travel, travel, approach,
     # above the place position, place
     via_points: [0.00, 0.00, 0.00,

@@ -98,6 +98,17 @@ def run_job(job: PlanningJob) -> JobResult:
     return JobResult(job, motion, None, time.perf_counter() - clock)
 
 
+def _segment_words(trajectory: Trajectory, order: int, joint: int) -> str:
+    """Where the worst peak of ``order`` for ``joint`` lies, as the segment between the
+    motion's via points and the time_from_start it ends at."""
+    piece = int(np.argmax(trajectory.piece_peaks[0][order, :, joint]))
+    breakpoints = trajectory.breakpoints
+    middle = (trajectory.knots[piece] + trajectory.knots[piece + 1]) / 2
+    segment = int(np.searchsorted(breakpoints, middle)) - 1
+    return (f"in segment {segment} (from time_from_start {breakpoints[segment]:g} s to "
+            f"{breakpoints[segment + 1]:g} s)")
+
+
 def _user_timing(job: PlanningJob) -> Trajectory:
     trajectory = interpolate(job.positions, job.durations, job.method, job.start, job.end)
     ratios = trajectory.peaks().as_array() / job.limits
@@ -107,7 +118,8 @@ def _user_timing(job: PlanningJob) -> Trajectory:
         raise InfeasibleError(
             f"time_from_start: the given timing takes joint {job.joint_names[joint]!r} to "
             f"{name} {ratios[order, joint] * job.limits[order, joint]:g}, beyond "
-            f"max_{name} {job.limits[order, joint]:g}")
+            f"max_{name} {job.limits[order, joint]:g}, "
+            f"{_segment_words(trajectory, order, joint)}")
     return trajectory
 
 

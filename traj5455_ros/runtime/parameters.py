@@ -159,6 +159,20 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("worker", "string", "process",
                   "Where plans are computed: a separate process keeps the stream's timing "
                   "(the GIL), a thread starts faster", choices=WORKERS, read_only=True),
+    ParameterSpec("goal_timing", "string", "retime",
+                  "What a ~/follow_joint_trajectory goal's time_from_start means: retime (the "
+                  "positions are via points, planned for minimum time) or keep (the given "
+                  "timing, checked against the limits)", choices=("retime", "keep")),
+    ParameterSpec("path_position_tolerance", "double", 0.0,
+                  "Default path position tolerance of a ~/follow_joint_trajectory goal (0: "
+                  "not checked; a goal's own tolerances override it) (units)",
+                  minimum=0.0, maximum=1e9),
+    ParameterSpec("goal_position_tolerance", "double", 0.0,
+                  "Default goal position tolerance of a ~/follow_joint_trajectory goal (0: "
+                  "not checked) (units)", minimum=0.0, maximum=1e9),
+    ParameterSpec("goal_time_tolerance", "double", 1.0,
+                  "Default time after the planned end for a ~/follow_joint_trajectory goal "
+                  "to get within its goal tolerance (s)", minimum=0.0, maximum=3600.0),
     ParameterSpec("via_points", "double[]", [],
                   "Via points for the ~/plan service, row-major N x J in joint_names order "
                   "(empty: ~/plan has nothing to plan)", minimum=-1e9, maximum=1e9),
@@ -208,6 +222,10 @@ class PlannerParameters:
     max_tracking_error: float
     feedback_timeout: float
     worker: str
+    goal_timing: str
+    path_position_tolerance: float
+    goal_position_tolerance: float
+    goal_time_tolerance: float
     via_points: tuple[float, ...]
 
     @classmethod

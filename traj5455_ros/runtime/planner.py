@@ -140,6 +140,29 @@ class Planner:
                              {"at_rest_time": self._label(at_rest)})
             return f"stopping: at rest in {at_rest - now:.3g} s"
 
+    def reject(self, reason: str, now: float) -> int:
+        """A request refused before it reached validation (e.g. an action goal's
+        tolerances): it gets an id and its rejected outcome on the same stream."""
+        with self._lock:
+            request_id = self._receive()
+            self._record(request_id, Outcome.REJECTED, reason, now)
+            return request_id
+
+    def abort(self, reason: str, now: float) -> None:
+        """Stop smoothly and abort the executing request with ``reason`` (an action's
+        path tolerance), as the planner's own supervision does."""
+        with self._lock:
+            if self._timeline.is_moving(now):
+                self._abort(reason, now)
+
+    def commanded(self, now: float) -> tuple[int | None, np.ndarray | None]:
+        """The request executing at ``now`` (None: none, or a stop) and the commanded
+        (4, J) state then (None before anything was commanded)."""
+        with self._lock:
+            segment = self._timeline.segment_at(now)
+            return (None if segment is None else segment.request_id,
+                    self._timeline.state(now))
+
     def feedback(self, names, positions, now: float) -> None:
         """A measured joint state (names, positions); PlanningError if unusable."""
         with self._lock:
