@@ -27,6 +27,12 @@ traj5455_planner:
     path_position_tolerance: 0.0    # m, 0: not checked
     goal_position_tolerance: 0.0    # m, 0: not checked
     goal_time_tolerance: 1.0        # s
+    # the ~/run_cycle task, row-major N x J (empty here: send_via_points config/repetitive.yaml
+    # sets them, or launch gantry_demo.launch.py cycle:=config/repetitive.yaml)
+    cycle_speed_up: []
+    cycle_points: []
+    cycle_slow_down: []
+    cycle_repetitions: 1            # 0: until cancelled
     # row-major N x J, joint_names order: pick, lift, leave, travel, travel, approach,
     # above the place position, place
     via_points: [0.00, 0.00, 0.00,

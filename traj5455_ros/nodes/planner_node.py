@@ -41,6 +41,12 @@ from ..runtime.parameters import PLANNER_PARAMETERS, ParameterError, PlannerPara
 from ..runtime.planner import Planner
 from . import conversions, spin
 
+try:        # control_msgs is not among the pip wheels: the action is optional
+    from .follow_joint_trajectory import FollowJointTrajectoryServer
+except ImportError as missing:
+    FollowJointTrajectoryServer = None
+    _ACTION_MISSING = str(missing)
+
 NODE_NAME = "traj5455_planner"
 PLAN_SERVICE_TIMEOUT = 30.0     # s a ~/plan call waits for its plan
 DIAGNOSTICS_PERIOD = 1.0        # s
@@ -78,6 +84,11 @@ class PlannerNode(Node):
                                                         callback_group=control_group)
         self.create_timer(DIAGNOSTICS_PERIOD, self._on_diagnostics_timer,
                           callback_group=control_group)
+        self._follow = None
+        if FollowJointTrajectoryServer is None:
+            self.get_logger().warning(f"~/follow_joint_trajectory is off: {_ACTION_MISSING}")
+        else:
+            self._follow = FollowJointTrajectoryServer(self, self._planner, self._epoch)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
@@ -86,6 +97,8 @@ class PlannerNode(Node):
 
     def close(self) -> None:
         """Stop the planning worker."""
+        if self._follow is not None:
+            self._follow.destroy()
         self._planner.close()
 
     def _now(self) -> float:
@@ -100,6 +113,8 @@ class PlannerNode(Node):
     def _on_feedback(self, message: JointState) -> None:
         try:
             self._planner.feedback(*conversions.joint_state_values(message), self._now())
+            if self._follow is not None:
+                self._follow.feedback(message, self._now())
         except PlanningError as error:
             self.get_logger().warning(f"ignoring feedback: {error}", throttle_duration_sec=5.0)
 
@@ -146,7 +161,10 @@ class PlannerNode(Node):
     def _publish_events(self) -> None:
         for plan in self._planner.take_plans():
             self._plan_publisher.publish(conversions.joint_trajectory(plan, self._epoch))
-        for event in self._planner.take_events():
+        events = self._planner.take_events()
+        if self._follow is not None:
+            self._follow.observe(events, self._now())
+        for event in events:
             self._outcome_publisher.publish(conversions.outcome_status(event, self.get_name()))
             self.get_logger().info(f"request {event.request_id} {event.outcome.value}"
                                    + (f": {event.reason}" if event.reason else ""))

@@ -59,6 +59,7 @@ class PlanningJob:
     may_stop_first: bool = False
     attempt: int = 0
     initial_durations: np.ndarray | None = None
+    cycle: object | None = None     # a repetitive task (cycle.CyclePhases): plans itself
 
 
 @dataclass(frozen=True)
@@ -130,6 +131,8 @@ def _minimum_time(job: PlanningJob, positions: np.ndarray, start: BoundaryState,
 
 
 def _plan_motion(job: PlanningJob) -> PlannedMotion:
+    if job.cycle is not None:
+        return job.cycle.plan(job)
     pieces: list[tuple[str, Trajectory]] = []
     if job.durations is not None:
         trajectory, splice, iterations, status = _user_timing(job), DIRECT, 0, "user timing"

@@ -1,7 +1,9 @@
 """The request lifecycle: every accepted request ends in exactly one final outcome.
 
     received ──► planned ──► completed | superseded | cancelled | aborted
-        │
+        │           │  ▲
+        │           ▼  │ (a repetitive task: one ``cycle`` per completed cycle)
+        │          cycle ──► completed | superseded | cancelled | aborted
         └──────► rejected | superseded | cancelled
 
 ``planned`` or ``rejected`` is published when a request's planning ends; a request that
@@ -17,6 +19,7 @@ from enum import Enum, IntEnum
 
 class Outcome(str, Enum):
     PLANNED = "planned"
+    CYCLE = "cycle"
     REJECTED = "rejected"
     COMPLETED = "completed"
     SUPERSEDED = "superseded"
@@ -37,12 +40,14 @@ FINAL = frozenset({Outcome.REJECTED, Outcome.COMPLETED, Outcome.SUPERSEDED,
 
 _NEXT = {
     None: {Outcome.PLANNED, Outcome.REJECTED, Outcome.SUPERSEDED, Outcome.CANCELLED},
-    Outcome.PLANNED: {Outcome.COMPLETED, Outcome.SUPERSEDED, Outcome.CANCELLED,
-                      Outcome.ABORTED},
+    Outcome.PLANNED: {Outcome.CYCLE, Outcome.COMPLETED, Outcome.SUPERSEDED,
+                      Outcome.CANCELLED, Outcome.ABORTED},
+    Outcome.CYCLE: {Outcome.CYCLE, Outcome.COMPLETED, Outcome.SUPERSEDED, Outcome.CANCELLED,
+                    Outcome.ABORTED},
 }
 
 # superseded is the normal way of replanning, a cancel is asked for: neither is an error
-DEFAULT_LEVEL = {Outcome.PLANNED: Level.OK, Outcome.COMPLETED: Level.OK,
+DEFAULT_LEVEL = {Outcome.PLANNED: Level.OK, Outcome.CYCLE: Level.OK, Outcome.COMPLETED: Level.OK,
                  Outcome.SUPERSEDED: Level.OK, Outcome.CANCELLED: Level.WARN,
                  Outcome.REJECTED: Level.ERROR, Outcome.ABORTED: Level.ERROR}
 

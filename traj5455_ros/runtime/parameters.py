@@ -173,6 +173,19 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("goal_time_tolerance", "double", 1.0,
                   "Default time after the planned end for a ~/follow_joint_trajectory goal "
                   "to get within its goal tolerance (s)", minimum=0.0, maximum=3600.0),
+    ParameterSpec("cycle_speed_up", "double[]", [],
+                  "Speed-up via points of the ~/run_cycle task, from rest to the cycle's "
+                  "first point, row-major N x J in joint_names order", minimum=-1e9,
+                  maximum=1e9),
+    ParameterSpec("cycle_points", "double[]", [],
+                  "Cycle via points of the ~/run_cycle task (first = last), row-major N x J",
+                  minimum=-1e9, maximum=1e9),
+    ParameterSpec("cycle_slow_down", "double[]", [],
+                  "Slow-down via points of the ~/run_cycle task, from the cycle's last point "
+                  "to rest, row-major N x J", minimum=-1e9, maximum=1e9),
+    ParameterSpec("cycle_repetitions", "integer", 1,
+                  "How often the ~/run_cycle task runs its cycle (0: until cancelled)",
+                  minimum=0, maximum=1000000),
     ParameterSpec("via_points", "double[]", [],
                   "Via points for the ~/plan service, row-major N x J in joint_names order "
                   "(empty: ~/plan has nothing to plan)", minimum=-1e9, maximum=1e9),
@@ -226,6 +239,10 @@ class PlannerParameters:
     path_position_tolerance: float
     goal_position_tolerance: float
     goal_time_tolerance: float
+    cycle_speed_up: tuple[float, ...]
+    cycle_points: tuple[float, ...]
+    cycle_slow_down: tuple[float, ...]
+    cycle_repetitions: int
     via_points: tuple[float, ...]
 
     @classmethod
@@ -249,10 +266,11 @@ class PlannerParameters:
                 raise ParameterError(
                     f"{name}: need one value or {joints} (one per joint), "
                     f"got {len(getattr(self, name))}")
-        if len(self.via_points) % joints:
-            raise ParameterError(
-                f"via_points: {len(self.via_points)} values are not rows of {joints} "
-                f"(one per joint in joint_names)")
+        for name in ("via_points", "cycle_speed_up", "cycle_points", "cycle_slow_down"):
+            if len(getattr(self, name)) % joints:
+                raise ParameterError(
+                    f"{name}: {len(getattr(self, name))} values are not rows of {joints} "
+                    f"(one per joint in joint_names)")
 
     @property
     def num_joints(self) -> int:

@@ -23,6 +23,7 @@ from functools import partial
 import numpy as np
 
 from ..core.errors import PlanningError
+from .cycle import CycleRequest, CycleRun, cycle_job, parameter_cycle
 from .job import VIA_STOP
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
 from .parameters import SPLICE_METHODS, PlannerParameters
@@ -91,6 +92,7 @@ class Planner:
         self._ended: OrderedDict[int, OutcomeEvent] = OrderedDict()
         self._next_id = 1
         self._last_compute: float | None = None
+        self._cycle: CycleRun | None = None         # the repetitive task last started
 
     @property
     def parameters(self) -> PlannerParameters:
@@ -124,6 +126,41 @@ class Planner:
                 return request_id
             return self.submit(via_point_request(rows, self._parameters.joint_names), now)
 
+    def run_cycle(self, now: float) -> int:
+        """Accept the repetitive task of the cycle_* parameters (the ~/run_cycle service)."""
+        with self._lock:
+            try:
+                request = parameter_cycle(self._parameters)
+            except PlanningError as error:
+                return self.reject(str(error), now)
+            return self.submit_cycle(request, now)
+
+    def submit_cycle(self, request: CycleRequest, now: float) -> int:
+        """Accept a repetitive task (see cycle.py); it starts from rest."""
+        with self._lock:
+            request_id = self._receive()
+            if self._timeline.is_moving(now) or self._worker.busy:
+                self._record(request_id, Outcome.REJECTED,
+                             "run_cycle: a repetitive task starts from rest; cancel the "
+                             "running motion first", now)
+                return request_id
+            self._requests[request_id] = request
+
+            def build(start_now: float):
+                measured = self._supervisor.measured(start_now)
+                commanded = self._timeline.state(start_now)
+                if measured is not None:
+                    start, source = measured, "measured"
+                elif commanded is not None:
+                    start, source = commanded[0], "last command"
+                else:
+                    start, source = request.speed_up[0], "request"
+                return cycle_job(request_id, request, start, start_now, self._parameters,
+                                 source)
+
+            self._worker.submit(request_id, build, now)
+            return request_id
+
     def cancel(self, now: float) -> str:
         """Stop smoothly (jerk-continuous, within the limits); returns what happens."""
         with self._lock:
@@ -133,12 +170,17 @@ class Planner:
                              now)
             if not self._timeline.is_moving(now):
                 return "nothing was moving"
-            _, at_rest = self._stop(now)
+            slow_down = self._cycle_slow_down(now)
+            if slow_down is None:
+                (_, at_rest), how, values = self._stop(now), "stopping", {}
+            else:
+                at_rest, cycles = slow_down
+                how, values = "slowing down from the next junction", {"cycles": str(cycles)}
             for request_id in self._log.open_ids():
                 self._record(request_id, Outcome.CANCELLED,
-                             f"cancelled: at rest in {at_rest - now:.3g} s", now,
-                             {"at_rest_time": self._label(at_rest)})
-            return f"stopping: at rest in {at_rest - now:.3g} s"
+                             f"cancelled: {how}, at rest in {at_rest - now:.3g} s", now,
+                             {"at_rest_time": self._label(at_rest), **values})
+            return f"{how}: at rest in {at_rest - now:.3g} s"
 
     def reject(self, reason: str, now: float) -> int:
         """A request refused before it reached validation (e.g. an action goal's
@@ -191,7 +233,7 @@ class Planner:
         with self._lock:
             for finished in self._worker.poll(now):
                 self._finish_planning(finished, now)
-            self._timeline.advance(now)
+            self._count_cycles(self._timeline.advance(now), now)
             self._settle(now)
             excess = self._supervisor.excess(now)
             if excess is not None:
@@ -328,6 +370,11 @@ class Planner:
         for kind, trajectory in motion.pieces:
             segments.append(Segment(trajectory, t, request_id, kind))
             t += trajectory.duration
+        if job.cycle is not None:
+            self._cycle = CycleRun(request_id, request.repetitions, segments)
+            segments = self._cycle.schedule()
+            values.update(cycle_time=f"{self._cycle.cycle.duration:.6g}",
+                          repetitions=str(request.repetitions))
         for cut in self._timeline.splice(start_time, segments):
             self._taken_over[cut] = request_id
         values["start_time"] = self._label(start_time)
@@ -363,7 +410,8 @@ class Planner:
         """Final outcomes of planned requests whose segments are all gone."""
         live = self._timeline.request_ids()
         for request_id in self._log.open_ids():
-            if self._log.state(request_id) is not Outcome.PLANNED or request_id in live:
+            if self._log.state(request_id) not in (Outcome.PLANNED, Outcome.CYCLE) \
+                    or request_id in live:
                 continue
             successor = self._taken_over.pop(request_id, None)
             if successor is None:
@@ -374,6 +422,27 @@ class Planner:
         for request_id in list(self._taken_over):
             if not self._log.is_open(request_id):
                 del self._taken_over[request_id]
+
+    def _count_cycles(self, ended: list[Segment], now: float) -> None:
+        """A ``cycle`` outcome per cycle of the running task that ended by ``now``."""
+        run = self._cycle
+        if run is None or not self._log.is_open(run.request_id):
+            return
+        for cycle_time in run.completed_cycles(ended, self._timeline):
+            self._record(run.request_id, Outcome.CYCLE, "", now,
+                         {"cycle": str(run.completed), "cycle_time": f"{cycle_time:.6g}"})
+
+    def _cycle_slow_down(self, now: float) -> tuple[float, int] | None:
+        """On a cancel during a repetitive task: its slow-down from the next junction the
+        stream has not committed; returns when at rest and the cycles completed by then,
+        None if that does not apply."""
+        run = self._cycle
+        segment = self._timeline.segment_at(now)
+        if run is None or segment is None or segment.request_id != run.request_id \
+                or not self._log.is_open(run.request_id):
+            return None
+        return run.slow_down_from_next_junction(
+            self._timeline, max(now, self._stream.committed_time))
 
     def _stop(self, now: float) -> tuple[float, float]:
         """Splice the earliest stop within the limits; returns (its start, when at rest)."""

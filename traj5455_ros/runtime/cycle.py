@@ -1,0 +1,184 @@
+"""The paper's repetitive task through the planner runtime: speed-up via points from rest,
+a cycle repeated ``repetitions`` times (0: until cancelled), slow-down via points to rest.
+
+Planning is ``core.repetitive.plan_repetitive`` (the cycle once, with the same velocity,
+acceleration and jerk at both ends; speed-up into and slow-down out of that state), run
+in the worker like any plan. Its time does not depend on the repetitions, and neither
+does the timeline: it holds the speed-up, at most ``CYCLES_AHEAD`` cycles and the
+slow-down, and ``CycleRun`` splices one more cycle in front of the slow-down each time a
+cycle completes, while cycles remain. The slow-down is therefore always scheduled: the
+stream ends at rest even if nothing else happens. Every junction joins equal states, so
+the stream is jerk-continuous throughout.
+
+A cancel during the task runs the slow-down from the next junction the stream has not
+yet committed (the end of the speed-up or of a cycle); only when no junction is ahead
+(in the slow-down itself) does the task simply finish its slow-down. Each completed cycle
+is an outcome (``cycle``, with its count and cycle time), then one final outcome.
+
+A task starts from rest at its speed-up's first point: one farther than start_tolerance
+from the start position gets the start position prepended, as a request's first via
+point does; a task requested during a motion is rejected (cancel first).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..core.boundary import BoundaryState
+from ..core.errors import PlanningError
+from ..core.limits import Limits
+from ..core.repetitive import plan_repetitive
+from .job import DIRECT, PlannedMotion, PlanningJob
+from .parameters import PlannerParameters
+from .request import joint_indices
+from .timeline import MOTION, Segment, Timeline
+
+CYCLE = "cycle"             # the timeline kind of a cycle's segment
+CYCLES_AHEAD = 2            # cycles scheduled beyond the running one, at most
+PHASES = ("speed_up", "cycle", "slow_down")
+
+
+@dataclass(frozen=True)
+class CycleRequest:
+    """The three phases (N_i, J) in the configured joint order, and the repetitions."""
+
+    speed_up: np.ndarray
+    cycle: np.ndarray
+    slow_down: np.ndarray
+    repetitions: int
+
+    @property
+    def endless(self) -> bool:
+        return self.repetitions == 0
+
+
+@dataclass(frozen=True)
+class CyclePhases:
+    """What a planning job carries for a repetitive task (picklable); ``plan`` is what
+    the worker runs for it."""
+
+    speed_up: np.ndarray
+    cycle: np.ndarray
+    slow_down: np.ndarray
+
+    def plan(self, job: PlanningJob) -> PlannedMotion:
+        """Speed-up, one cycle, slow-down as pieces (kinds MOTION, CYCLE, MOTION)."""
+        plan = plan_repetitive(self.speed_up, self.cycle, self.slow_down, 1,
+                               Limits(*job.limits), job.method)
+        phases = (plan.speed_up, plan.cycle, plan.slow_down)
+        statuses = {phase.status for phase in phases}
+        return PlannedMotion(
+            ((MOTION, plan.speed_up.trajectory), (CYCLE, plan.cycle.trajectory),
+             (MOTION, plan.slow_down.trajectory)), DIRECT,
+            sum(phase.iterations for phase in phases),
+            "optimal" if statuses <= {"optimal", "trivial"} else "not_converged")
+
+
+def parameter_cycle(parameters: PlannerParameters) -> CycleRequest:
+    """The task of the cycle_* parameters; PlanningError naming the parameter."""
+    joints = parameters.num_joints
+    phases = {}
+    for phase, name in zip(PHASES, ("cycle_speed_up", "cycle_points", "cycle_slow_down")):
+        values = np.array(getattr(parameters, name), dtype=float)
+        if len(values) < 2 * joints:
+            raise PlanningError(f"{name}: needs at least 2 via points (row-major N x "
+                                f"{joints}, joint_names order), got {len(values)} values")
+        phases[phase] = values.reshape(-1, joints)
+    return CycleRequest(repetitions=parameters.cycle_repetitions, **phases)
+
+
+def case_cycle(case, joint_names: Sequence[str]) -> CycleRequest:
+    """The task of a repetitive case file (``cases.RepetitiveCase``) in the configured
+    joint order; PlanningError if its joints are not the configured ones."""
+    order = joint_indices(case.joint_names, joint_names, "joint_names")
+    return CycleRequest(case.speed_up[:, order], case.cycle[:, order],
+                        case.slow_down[:, order], case.repetitions)
+
+
+def cycle_job(request_id: int, request: CycleRequest, start: np.ndarray, now: float,
+              parameters: PlannerParameters, source: str) -> PlanningJob:
+    """The planning job of a task starting at rest at ``start`` (J,) now."""
+    speed_up = request.speed_up
+    if np.max(np.abs(speed_up[0] - start)) > parameters.start_tolerance:
+        speed_up = np.vstack([start, speed_up])
+    else:
+        speed_up = np.vstack([start, speed_up[1:]])
+    return PlanningJob(
+        request_id=request_id, joint_names=parameters.joint_names,
+        positions=speed_up, durations=None, start=BoundaryState(), end=BoundaryState(),
+        start_time=now, start_source=source,
+        limits=parameters.limit_table, method=parameters.method, cost="time",
+        cycle=CyclePhases(speed_up, request.cycle, request.slow_down))
+
+
+class CycleRun:
+    """A running task on the timeline: keeps cycles scheduled, counts them, and turns a
+    cancel into the slow-down from the next junction."""
+
+    def __init__(self, request_id: int, repetitions: int, segments: list[Segment]):
+        self.request_id = request_id
+        self.repetitions = repetitions              # 0: until cancelled
+        self.speed_up, cycle, self.slow_down = segments
+        self.cycle = cycle.trajectory
+        self.completed = 0
+        self.scheduled = 1
+        self.cancelled = False
+
+    def schedule(self) -> list[Segment]:
+        """The segments to start with: speed-up, the first cycles, slow-down."""
+        self.scheduled = CYCLES_AHEAD if self.repetitions == 0 \
+            else min(self.repetitions, CYCLES_AHEAD)
+        t = self.speed_up.end_time
+        segments = [self.speed_up]
+        for _ in range(self.scheduled):
+            segments.append(Segment(self.cycle, t, self.request_id, CYCLE))
+            t += self.cycle.duration
+        segments.append(Segment(self.slow_down.trajectory, t, self.request_id, MOTION))
+        return segments
+
+    def _more(self, scheduled: int) -> bool:
+        return not self.cancelled and (self.repetitions == 0 or scheduled < self.repetitions)
+
+    def completed_cycles(self, ended: Sequence[Segment], timeline: Timeline) -> list[float]:
+        """Cycle times of the cycles among ``ended`` (segments the timeline dropped);
+        schedules one more cycle before the slow-down for each while cycles remain."""
+        times = []
+        for segment in ended:
+            if segment.request_id != self.request_id or segment.kind != CYCLE \
+                    or segment.truncated:
+                continue
+            self.completed += 1
+            times.append(segment.end_time - segment.start_time)
+            if self._more(self.scheduled):
+                start = self._slow_down_start(timeline)
+                if start is not None:
+                    timeline.splice(start, [
+                        Segment(self.cycle, start, self.request_id, CYCLE),
+                        Segment(self.slow_down.trajectory, start + self.cycle.duration,
+                                self.request_id, MOTION)])
+                    self.scheduled += 1
+        return times
+
+    def slow_down_from_next_junction(self, timeline: Timeline,
+                                     earliest: float) -> tuple[float, int] | None:
+        """On a cancel: the slow-down from the first junction at or after ``earliest``;
+        returns when the task is at rest then and how many cycles it will have completed,
+        or None if no junction is ahead (then the running slow-down finishes the task)."""
+        self.cancelled = True
+        own = [s for s in timeline.segments if s.request_id == self.request_id]
+        # every segment but the last (the slow-down) ends at a junction
+        junctions = [s.end_time for s in own[:-1] if s.end_time >= earliest]
+        if not junctions:
+            return None
+        junction = min(junctions)
+        cycles = self.completed + sum(s.kind == CYCLE and s.end_time <= junction for s in own)
+        timeline.splice(junction, [Segment(self.slow_down.trajectory, junction,
+                                           self.request_id, MOTION)])
+        return timeline.end_time, cycles
+
+    def _slow_down_start(self, timeline: Timeline) -> float | None:
+        last = [s for s in timeline.segments if s.request_id == self.request_id]
+        return last[-1].start_time if last and last[-1].kind == MOTION else None
