@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from traj5455_ros.cli import main
+from traj5455_ros.core import plan_repetitive
 from traj5455_ros.cli.simulate import ROWS
 from traj5455_ros.runtime.case_file import load_case_file
 from traj5455_ros.runtime.closed_loop import case_setup, simulate_case
@@ -133,3 +134,23 @@ def test_bad_input_exits_2_with_one_line_naming_the_field(cli, case_file, argv, 
 def test_json_values_are_finite(circle_document):
     for result in circle_document["results"]:
         assert np.isfinite([result[key] for key in KEYS]).all()
+
+
+def test_a_repetitive_case_runs_as_the_planners_task(cli, tmp_path):
+    case = load_case_file(config_file("repetitive.yaml"))
+    document = {"name": "task", "joint_names": list(case.joint_names), "repetitions": 2,
+                "speed_up": case.speed_up.tolist(), "cycle": case.cycle.tolist(),
+                "slow_down": case.slow_down.tolist(),
+                "limits": {"velocity": 0.225, "acceleration": 2.4, "jerk": 2.4}}
+    path = tmp_path / "task.yaml"
+    path.write_text(json.dumps(document))
+    run = cli("simulate", path, "--json", "--methods", "5555", "434")
+    assert run.code == 0, run.err
+    five, comparison = run.json()["results"]
+    task = load_case_file(path)
+    planned = plan_repetitive(task.speed_up, task.cycle, task.slow_down, 2, task.limits,
+                              "5555")
+    assert five["outcome"] == "completed"
+    assert five["execution_time"] == pytest.approx(planned.total_time, abs=0.02)
+    assert five["final_error"] < 1e-9
+    assert comparison["outcome"] == "rejected" and "jerk at both ends" in comparison["error"]

@@ -1,5 +1,7 @@
 """The repetitive task through the planner runtime, in simulated time."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -7,6 +9,7 @@ from test_planner import (PATH, Simulation, assert_each_request_ends_once,
                           assert_stream_within_limits, jerk_steps)
 from traj5455_ros.core.repetitive import plan_repetitive
 from traj5455_ros.runtime.case_file import load_case_file
+from traj5455_ros.runtime.closed_loop import simulate_case
 from traj5455_ros.runtime.cycle import case_cycle
 from traj5455_ros.runtime.outcome import Outcome
 from traj5455_ros.share import config_file
@@ -138,3 +141,16 @@ def test_a_case_file_task_is_reordered_to_the_configured_joints():
     request = case_cycle(CASE, ("z", "x", "y"))
     assert np.array_equal(request.cycle, CASE.cycle[:, [2, 0, 1]])
     assert request.repetitions == CASE.repetitions
+
+
+def test_the_closed_loop_harness_runs_the_task_on_the_gantry():
+    task = replace(CASE, repetitions=2)
+    run = simulate_case(task, "5455")
+    assert run.outcome is Outcome.COMPLETED
+    assert [e.outcome for e in run.events].count(Outcome.CYCLE) == 2
+    planned = plan_repetitive(task.speed_up, task.cycle, task.slow_down, 2, task.limits)
+    # the published plans, splices applied, are the core's task
+    assert run.end_time - run.start_time == pytest.approx(planned.total_time, abs=0.011)
+    expected = planned.trajectory.evaluate(run.plan_times - run.start_time, 0)
+    assert np.allclose(run.plan_positions, expected, atol=1e-9)
+    assert np.allclose(run.positions[-1], task.slow_down[-1], atol=1e-3)

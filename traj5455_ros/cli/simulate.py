@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from traj5455_ros.runtime.case_file import Case
+from traj5455_ros.runtime.case_file import Case, RepetitiveCase, load_case_file
 from traj5455_ros.runtime.closed_loop import SETTLE_TIME, CaseSetup, ClosedLoopError, \
-    ClosedLoopRun, case_setup, simulate_case
+    ClosedLoopRun, case_ends, case_setup, simulate_case
 from traj5455_ros.runtime.execution_metrics import ExecutionMetrics, execution_metrics
 from traj5455_ros.runtime.node_parameter_file import NodeParameterFileError, \
     load_node_parameters
@@ -19,7 +19,7 @@ from traj5455_ros.runtime.outcome import Outcome
 from traj5455_ros.runtime.parameters import ParameterError
 from traj5455_ros.share import config_file
 
-from .arguments import add_case_argument, add_method_arguments, via_point_case
+from .arguments import add_case_argument, add_method_arguments
 from .compare import plotted_joint
 from .errors import EXIT_INFEASIBLE, CliError
 from .output import format_table, quantity_unit, write_json
@@ -89,7 +89,7 @@ def _node_values(path: str | None, default: str, node: str, option: str) -> dict
         raise CliError(f"{option}: {error}") from None
 
 
-def node_file_setup(case: Case, planner_file: str | None = None,
+def node_file_setup(case: Case | RepetitiveCase, planner_file: str | None = None,
                     gantry_file: str | None = None) -> CaseSetup:
     """Both nodes' parameters from their files (default: the shipped ones), fitted to
     ``case``; CliError naming the option or the parameter that does not fit."""
@@ -102,7 +102,8 @@ def node_file_setup(case: Case, planner_file: str | None = None,
         raise CliError(str(error)) from None
 
 
-def simulate_methods(case: Case, methods, setup: CaseSetup) -> list[SimulationResult]:
+def simulate_methods(case: Case | RepetitiveCase, methods,
+                     setup: CaseSetup) -> list[SimulationResult]:
     """Each method's closed-loop run of ``case``, in ``methods`` order."""
     results = []
     for method in dict.fromkeys(methods):
@@ -111,7 +112,7 @@ def simulate_methods(case: Case, methods, setup: CaseSetup) -> list[SimulationRe
             ended = run.outcome.value if run.outcome else "no outcome"
             results.append(SimulationResult(method, run, None, f"{ended}: {run.reason}"))
             continue
-        results.append(SimulationResult(method, run, execution_metrics(run, case.positions[-1])))
+        results.append(SimulationResult(method, run, execution_metrics(run, case_ends(case)[1])))
     return results
 
 
@@ -142,9 +143,17 @@ def setup_line(setup: CaseSetup) -> str:
             f"{values(gantry.mode_damping)} on {', '.join(flexible) or 'no axis'}")
 
 
-def simulation_table(case: Case, results: list[SimulationResult], setup: CaseSetup) -> str:
+def _case_words(case: Case | RepetitiveCase) -> str:
+    if isinstance(case, RepetitiveCase):
+        return (f"speed-up, {case.repetitions} x a cycle of {len(case.cycle)} via points, "
+                f"slow-down")
+    return f"{len(case.positions)} via points"
+
+
+def simulation_table(case: Case | RepetitiveCase, results: list[SimulationResult],
+                     setup: CaseSetup) -> str:
     """A row per figure, a column per method, then any failures."""
-    header = [f"{case.name} ({len(case.positions)} via points)"] + [r.method for r in results]
+    header = [f"{case.name} ({_case_words(case)})"] + [r.method for r in results]
     rows = [[label.format(unit=quantity_unit(case.units, order)) if order is not None
              else label]
             + [fmt.format(value(r.metrics)) if r.metrics else "n/a" for r in results]
@@ -203,7 +212,7 @@ def failure(results: list[SimulationResult]) -> CliError | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = via_point_case(args.case)
+    case = load_case_file(args.case)
     if args.axis is not None and not args.plot:
         raise CliError("--axis: chooses the joint drawn by --plot; give --plot FILE too")
     if args.plot:

@@ -6,7 +6,12 @@ Interfaces (~ is the node's namespace):
 * sub ``~/via_points`` (trajectory_msgs/JointTrajectory): a request;
 * sub ``<feedback_topic>`` (sensor_msgs/JointState, sensor-data QoS): feedback;
 * srv ``~/plan`` (std_srvs/Trigger): plan and run the ``via_points`` parameter;
-* srv ``~/cancel`` (std_srvs/Trigger): smooth stop;
+* srv ``~/run_cycle`` (std_srvs/Trigger): plan and run the repetitive task of the
+  ``cycle_*`` parameters (``runtime/cycle.py``);
+* srv ``~/cancel`` (std_srvs/Trigger): smooth stop (during a repetitive task: its
+  slow-down from the next junction);
+* action ``~/follow_joint_trajectory`` (control_msgs/FollowJointTrajectory), when
+  control_msgs is installed (``follow_joint_trajectory.py``);
 * pub ``~/joint_trajectory`` (JointTrajectory): the stream, every 1/publish_rate s;
 * pub ``~/planned_trajectory`` (JointTrajectory, transient local, depth 1): each plan;
 * pub ``~/outcome`` (diagnostic_msgs/DiagnosticStatus): request outcomes;
@@ -77,6 +82,8 @@ class PlannerNode(Node):
         self.create_subscription(JointState, parameters.feedback_topic, self._on_feedback,
                                  qos_profile_sensor_data, callback_group=control_group)
         self.create_service(Trigger, "~/plan", self._on_plan, callback_group=plan_group)
+        self.create_service(Trigger, "~/run_cycle", self._on_run_cycle,
+                            callback_group=plan_group)
         self.create_service(Trigger, "~/cancel", self._on_cancel, callback_group=control_group)
         self.create_timer(parameters.period, self._on_stream_timer, callback_group=stream_group)
         # plans (thousands of points) and events are published off the stream's thread
@@ -119,7 +126,13 @@ class PlannerNode(Node):
             self.get_logger().warning(f"ignoring feedback: {error}", throttle_duration_sec=5.0)
 
     def _on_plan(self, request: Trigger.Request, response: Trigger.Response):
-        request_id = self._planner.plan_via_points(self._now())
+        return self._planning_response(self._planner.plan_via_points(self._now()), response)
+
+    def _on_run_cycle(self, request: Trigger.Request, response: Trigger.Response):
+        return self._planning_response(self._planner.run_cycle(self._now()), response)
+
+    def _planning_response(self, request_id: int, response: Trigger.Response):
+        """Wait for the request's planning to end; say how it ended."""
         self._publish_events()
         event = self._planner.wait_for_planning(request_id, PLAN_SERVICE_TIMEOUT)
         if event is None:

@@ -21,8 +21,9 @@ from typing import Mapping
 
 import numpy as np
 
-from .case_file import Case
+from .case_file import Case, RepetitiveCase
 from .case_request import case_limit_values, case_request
+from .cycle import CycleRequest, case_cycle
 from .gantry_command import gantry_command
 from .gantry_model import GantryModel
 from .gantry_parameters import GantryNodeParameters
@@ -32,7 +33,8 @@ from .planner import Planner
 from .request import RequestData, joint_indices
 from .worker import PlanningWorker
 
-__all__ = ["CaseSetup", "ClosedLoopError", "ClosedLoopRun", "InlineExecutor", "case_setup",
+__all__ = ["CaseSetup", "ClosedLoopError", "ClosedLoopRun", "InlineExecutor", "case_ends",
+           "case_setup",
            "run_closed_loop", "simulate_case"]
 
 SETTLE_TIME = 0.5       # s simulated after the final outcome: the residual-vibration window
@@ -97,11 +99,13 @@ class ClosedLoopRun:
         return finals[-1].reason if finals else "no final outcome before the timeout"
 
 
-def run_closed_loop(request: RequestData, planner_parameters: PlannerParameters,
+def run_closed_loop(request: RequestData | CycleRequest,
+                    planner_parameters: PlannerParameters,
                     gantry: GantryModel, gantry_joints: tuple[str, ...],
                     settle_time: float = SETTLE_TIME, timeout: float = TIMEOUT,
                     method: str | None = None) -> ClosedLoopRun:
-    """Submit ``request`` at t = 0 and run until its final outcome plus ``settle_time``.
+    """Submit ``request`` (a repetitive task: ``CycleRequest``) at t = 0 and run until its
+    final outcome plus ``settle_time``.
 
     ``gantry`` is a fresh model (its step is the gantry's state period) whose axes are
     ``gantry_joints``; the planner must plan exactly those joints. ``method`` overrides
@@ -125,7 +129,7 @@ def run_closed_loop(request: RequestData, planner_parameters: PlannerParameters,
         planner.close()
 
 
-def _run(planner: Planner, request: RequestData, gantry: GantryModel,
+def _run(planner: Planner, request: RequestData | CycleRequest, gantry: GantryModel,
          gantry_joints: tuple[str, ...], settle_time: float, timeout: float) -> ClosedLoopRun:
     parameters = planner.parameters
     step_ns = round(gantry.step_size * 1e9)
@@ -141,7 +145,10 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
     plans = []
 
     planner.feedback(gantry_joints, gantry.state.position, 0.0)
-    planner.submit(request, 0.0)
+    if isinstance(request, CycleRequest):
+        planner.submit_cycle(request, 0.0)
+    else:
+        planner.submit(request, 0.0)
     next_tick, next_step, done_at = 0, step_ns, None
     while True:
         now_ns = min(next_tick, next_step)
@@ -174,10 +181,14 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
     if plans:
         # the planner's joint order, put in the gantry's
         order = joint_indices(parameters.joint_names, gantry_joints, "joint_names")
-        plan_times = np.concatenate([p.stamp + p.time_from_start for p in plans])
-        plan_positions = np.concatenate([p.positions for p in plans])[:, order]
-        plan_velocities = np.concatenate([p.velocities for p in plans])[:, order]
-        plan_accelerations = np.concatenate([p.accelerations for p in plans])[:, order]
+        # a later plan replaces an earlier one from its stamp on (a splice)
+        kept = [(p.stamp + p.time_from_start) < (later.stamp if later else np.inf)
+                for p, later in zip(plans, plans[1:] + [None])]
+        plan_times = np.concatenate([(p.stamp + p.time_from_start)[k]
+                                     for p, k in zip(plans, kept)])
+        plan_positions, plan_velocities, plan_accelerations = (
+            np.concatenate([getattr(p, name)[k] for p, k in zip(plans, kept)])[:, order]
+            for name in ("positions", "velocities", "accelerations"))
         start_time, end_time = float(plans[0].stamp), float(plan_times[-1])
     else:
         plan_times = np.zeros(0)
@@ -203,7 +214,14 @@ class CaseSetup:
     gantry: GantryNodeParameters
 
 
-def case_setup(case: Case, planner_values: Mapping[str, object] | None = None,
+def case_ends(case: Case | RepetitiveCase) -> tuple[np.ndarray, np.ndarray]:
+    """(J,) where a case starts and where it ends."""
+    if isinstance(case, RepetitiveCase):
+        return case.speed_up[0], case.slow_down[-1]
+    return case.positions[0], case.positions[-1]
+
+
+def case_setup(case: Case | RepetitiveCase, planner_values: Mapping[str, object] | None = None,
                gantry_values: Mapping[str, object] | None = None) -> CaseSetup:
     """``planner_values``/``gantry_values`` (node parameters, e.g. from config/planner.yaml
     and config/gantry.yaml) with the case's joints, limits and first via point.
@@ -211,22 +229,26 @@ def case_setup(case: Case, planner_values: Mapping[str, object] | None = None,
     ParameterError names a parameter that does not fit the case; ClosedLoopError a case
     that does not start at rest (the simulated gantry does).
     """
-    if any(np.any(np.asarray(value) != 0) for value in
-           (case.start.velocity, case.start.acceleration, case.start.jerk)):
+    if isinstance(case, Case) and any(np.any(np.asarray(value) != 0) for value in
+                                      (case.start.velocity, case.start.acceleration,
+                                       case.start.jerk)):
         raise ClosedLoopError(f"{case.name}: start: the simulated gantry starts at rest; "
                               "a case with a start velocity or acceleration cannot run")
     planner = PlannerParameters.from_values({**(planner_values or {}),
                                              **case_limit_values(case)})
     gantry = GantryNodeParameters.from_values({
         **(gantry_values or {}), "joint_names": list(case.joint_names),
-        "initial_positions": case.positions[0].tolist()})
+        "initial_positions": case_ends(case)[0].tolist()})
     return CaseSetup(planner, gantry)
 
 
-def simulate_case(case: Case, method: str, setup: CaseSetup | None = None,
+def simulate_case(case: Case | RepetitiveCase, method: str, setup: CaseSetup | None = None,
                   settle_time: float = SETTLE_TIME) -> ClosedLoopRun:
     """``case`` planned with ``method`` and run on a gantry at rest at its first via point
-    (``setup``: default parameters of both nodes when None)."""
+    (``setup``: default parameters of both nodes when None); a repetitive case runs as
+    the planner's repetitive task (``cycle.py``)."""
     setup = setup or case_setup(case)
-    return run_closed_loop(case_request(case), setup.planner, setup.gantry.make_model(),
+    request = case_cycle(case, case.joint_names) if isinstance(case, RepetitiveCase) \
+        else case_request(case)
+    return run_closed_loop(request, setup.planner, setup.gantry.make_model(),
                            setup.gantry.joint_names, settle_time=settle_time, method=method)

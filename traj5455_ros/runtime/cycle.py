@@ -142,25 +142,27 @@ class CycleRun:
     def _more(self, scheduled: int) -> bool:
         return not self.cancelled and (self.repetitions == 0 or scheduled < self.repetitions)
 
-    def completed_cycles(self, ended: Sequence[Segment], timeline: Timeline) -> list[float]:
-        """Cycle times of the cycles among ``ended`` (segments the timeline dropped);
-        schedules one more cycle before the slow-down for each while cycles remain."""
-        times = []
+    def completed_cycles(self, ended: Sequence[Segment],
+                         timeline: Timeline) -> tuple[list[float], list[Segment]]:
+        """Cycle times of the cycles among ``ended`` (segments the timeline dropped), and
+        the segments spliced in: one more cycle before the slow-down for each, while
+        cycles remain."""
+        times, added = [], []
         for segment in ended:
             if segment.request_id != self.request_id or segment.kind != CYCLE \
                     or segment.truncated:
                 continue
             self.completed += 1
             times.append(segment.end_time - segment.start_time)
-            if self._more(self.scheduled):
-                start = self._slow_down_start(timeline)
-                if start is not None:
-                    timeline.splice(start, [
-                        Segment(self.cycle, start, self.request_id, CYCLE),
+            start = self._slow_down_start(timeline)
+            if self._more(self.scheduled) and start is not None:
+                more = [Segment(self.cycle, start, self.request_id, CYCLE),
                         Segment(self.slow_down.trajectory, start + self.cycle.duration,
-                                self.request_id, MOTION)])
-                    self.scheduled += 1
-        return times
+                                self.request_id, MOTION)]
+                timeline.splice(start, more)
+                added += more
+                self.scheduled += 1
+        return times, added
 
     def slow_down_from_next_junction(self, timeline: Timeline,
                                      earliest: float) -> tuple[float, int] | None:

@@ -428,9 +428,13 @@ class Planner:
         run = self._cycle
         if run is None or not self._log.is_open(run.request_id):
             return
-        for cycle_time in run.completed_cycles(ended, self._timeline):
+        cycle_times, added = run.completed_cycles(ended, self._timeline)
+        for count, cycle_time in enumerate(cycle_times, run.completed - len(cycle_times) + 1):
             self._record(run.request_id, Outcome.CYCLE, "", now,
-                         {"cycle": str(run.completed), "cycle_time": f"{cycle_time:.6g}"})
+                         {"cycle": str(count), "cycle_time": f"{cycle_time:.6g}"})
+        if added:       # the plan from the splice on, as a request's plan is published
+            self._plans.append(sample_segments(added, self._parameters.joint_names,
+                                               self._parameters.period))
 
     def _cycle_slow_down(self, now: float) -> tuple[float, int] | None:
         """On a cancel during a repetitive task: its slow-down from the next junction the
