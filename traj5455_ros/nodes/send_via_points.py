@@ -4,8 +4,10 @@
 
 Publishes the case's via points (and its start and end states) as one request on the
 planner's ``~/via_points`` and prints each outcome of it from ``~/outcome`` until a final
-one (completed, superseded, cancelled, aborted, rejected) or the timeout. Exit status 0
-on completed, 1 otherwise, 2 for a case file that cannot be sent.
+one (completed, superseded, cancelled, aborted, rejected) or the timeout. A repetitive
+case (``config/repetitive.yaml``) sets the planner's ``cycle_*`` parameters, in the
+planner's joint order, and calls ``~/run_cycle``; its outcomes include one per cycle.
+Exit status 0 on completed, 1 otherwise, 2 for a case file that cannot be sent.
 
 The planner plans with its own limits (parameters max_velocity, ...), not the case's: a
 request carries none. When the planner's differ from the case's, a note says so.
@@ -22,13 +24,16 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.node import Node
-from rclpy.parameter import parameter_value_to_python
+from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.utilities import remove_ros_args
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from ..runtime.case_file import Case, CaseFileError, load_case_file
+from ..core.errors import PlanningError
+from ..runtime.case_file import Case, CaseFileError, RepetitiveCase, load_case_file
 from ..runtime.case_request import CaseRequestError, case_limit_values, case_request
+from ..runtime.cycle import case_cycle
 from ..runtime.outcome import FINAL, Outcome
 from ..runtime.request import RequestData
 from .gantry_conversions import outcome_fields, request_message
@@ -64,13 +69,23 @@ def parse_arguments(argv: list[str]) -> argparse.Namespace:
     return arguments
 
 
-def load_request(path: str) -> tuple[Case, RequestData]:
-    """The case and its request; CaseFileError or CaseRequestError naming the field."""
+def load_request(path: str) -> tuple[Case | RepetitiveCase, RequestData | None]:
+    """The case and its request (None for a repetitive case: it goes by parameters);
+    CaseFileError or CaseRequestError naming the field."""
     case = load_case_file(path)
-    if not isinstance(case, Case):
-        raise CaseRequestError(f"{path}: cycle: a repetitive case is three plans, not one "
-                               "request; send a via-point case")
+    if isinstance(case, RepetitiveCase):
+        return case, None
     return case, case_request(case)
+
+
+def cycle_parameters(case: RepetitiveCase, joint_names) -> list[Parameter]:
+    """The planner's cycle_* parameters for ``case``, rows in ``joint_names`` order;
+    PlanningError if the case's joints are not those."""
+    task = case_cycle(case, joint_names)
+    return [Parameter("cycle_speed_up", value=task.speed_up.ravel().tolist()),
+            Parameter("cycle_points", value=task.cycle.ravel().tolist()),
+            Parameter("cycle_slow_down", value=task.slow_down.ravel().tolist()),
+            Parameter("cycle_repetitions", value=int(task.repetitions))]
 
 
 def describe(outcome: str, values: dict[str, str]) -> str:
@@ -81,6 +96,8 @@ def describe(outcome: str, values: dict[str, str]) -> str:
         details = ", ".join(f"{key} {value}" for key, value in values.items()
                             if key not in ("request_id", "reason") and value)
         line += f" ({details})"
+    elif outcome == Outcome.CYCLE.value:
+        line += f" {values.get('cycle', '?')} ({values.get('cycle_time', '?')} s)"
     return line
 
 
@@ -141,6 +158,45 @@ class ViaPointSender(Node):
         """Publish ``request``; print its outcomes; the exit status."""
         self._outcomes.clear()      # outcomes of earlier requests are not ours
         self._publisher.publish(request_message(request))
+        return self._follow(deadline)
+
+    def run_task(self, case: RepetitiveCase, deadline: float) -> int:
+        """Set the planner's cycle_* parameters to ``case`` and call ~/run_cycle; print
+        the task's outcomes; the exit status."""
+        client = AsyncParameterClient(self, self._planner)
+        remaining = max(0.0, deadline - time.monotonic())
+        if not client.wait_for_services(remaining):
+            print(f"{PROG}: the planner's parameter services did not answer", file=sys.stderr)
+            return EXIT_NOT_COMPLETED
+        future = client.get_parameters(["joint_names"])
+        rclpy.spin_until_future_complete(self, future, timeout_sec=remaining)
+        if not future.done() or future.result() is None:
+            print(f"{PROG}: could not read the planner's joint_names", file=sys.stderr)
+            return EXIT_NOT_COMPLETED
+        joint_names = parameter_value_to_python(future.result().values[0])
+        try:
+            parameters = cycle_parameters(case, joint_names)
+        except PlanningError as error:
+            print(f"{PROG}: error: {case.name}: {error}", file=sys.stderr)
+            return EXIT_USAGE
+        future = client.set_parameters(parameters)
+        rclpy.spin_until_future_complete(self, future, timeout_sec=remaining)
+        refused = [] if not future.done() or future.result() is None else \
+            [r.reason for r in future.result().results if not r.successful]
+        if not future.done() or refused:
+            print(f"{PROG}: the planner refused the task's parameters: "
+                  f"{'; '.join(refused) or 'no answer'}", file=sys.stderr)
+            return EXIT_NOT_COMPLETED
+        run_cycle = self.create_client(Trigger, f"{self._planner}/run_cycle")
+        if not run_cycle.wait_for_service(timeout_sec=max(0.0, deadline - time.monotonic())):
+            print(f"{PROG}: no {self._planner}/run_cycle service", file=sys.stderr)
+            return EXIT_NOT_COMPLETED
+        self._outcomes.clear()
+        run_cycle.call_async(Trigger.Request())
+        return self._follow(deadline)
+
+    def _follow(self, deadline: float) -> int:
+        """Print the outcomes of the next request until its final one; the exit status."""
         ours = None
         final = None
 
@@ -185,6 +241,10 @@ def main(argv: list[str] | None = None) -> int:
         note = node.limit_note(case)
         if note:
             print(note, flush=True)
+        if request is None:
+            print(f"running {case.name}: speed-up, {case.repetitions} x the cycle, slow-down",
+                  flush=True)
+            return node.run_task(case, deadline)
         print(f"sending {case.name}: {len(request.points)} via points", flush=True)
         return node.send(request, deadline)
     except KeyboardInterrupt:
