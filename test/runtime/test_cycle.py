@@ -8,9 +8,9 @@ import pytest
 from test_planner import (PATH, Simulation, assert_each_request_ends_once,
                           assert_stream_within_limits, jerk_steps)
 from traj5455_ros.core.repetitive import plan_repetitive
-from traj5455_ros.runtime.case_file import load_case_file
-from traj5455_ros.runtime.closed_loop import simulate_case
-from traj5455_ros.runtime.cycle import case_cycle
+from traj5455_ros.cases.case_file import load_case_file
+from traj5455_ros.cases.case_request import case_cycle
+from traj5455_ros.simulation.case_simulation import simulate_case
 from traj5455_ros.runtime.outcome import Outcome
 from traj5455_ros.share import config_file
 

@@ -31,9 +31,8 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from ..core.errors import PlanningError
-from ..runtime.case_file import Case, CaseFileError, RepetitiveCase, load_case_file
-from ..runtime.case_request import CaseRequestError, case_limit_values, case_request
-from ..runtime.cycle import case_cycle
+from ..cases.case_file import Case, CaseFileError, RepetitiveCase, load_case_file
+from ..cases.case_request import CaseRequestError, case_cycle, case_limit_values, case_request
 from ..runtime.outcome import FINAL, Outcome
 from ..runtime.request import RequestData
 from .gantry_conversions import outcome_fields, request_message

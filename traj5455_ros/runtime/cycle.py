@@ -33,7 +33,6 @@ from ..core.limits import Limits
 from ..core.repetitive import plan_repetitive
 from .job import DIRECT, PlannedMotion, PlanningJob
 from .parameters import PlannerParameters
-from .request import joint_indices
 from .timeline import MOTION, Segment, Timeline
 
 CYCLE = "cycle"             # the timeline kind of a cycle's segment
@@ -88,14 +87,6 @@ def parameter_cycle(parameters: PlannerParameters) -> CycleRequest:
                                 f"{joints}, joint_names order), got {len(values)} values")
         phases[phase] = values.reshape(-1, joints)
     return CycleRequest(repetitions=parameters.cycle_repetitions, **phases)
-
-
-def case_cycle(case, joint_names: Sequence[str]) -> CycleRequest:
-    """The task of a repetitive case file (``cases.RepetitiveCase``) in the configured
-    joint order; PlanningError if its joints are not the configured ones."""
-    order = joint_indices(case.joint_names, joint_names, "joint_names")
-    return CycleRequest(case.speed_up[:, order], case.cycle[:, order],
-                        case.slow_down[:, order], case.repetitions)
 
 
 def cycle_job(request_id: int, request: CycleRequest, start: np.ndarray, now: float,

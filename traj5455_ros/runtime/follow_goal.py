@@ -43,7 +43,8 @@ import numpy as np
 from ..core.errors import PlanningError
 from .outcome import Outcome, OutcomeEvent
 from .planner import Planner
-from .request import PointData, RequestData, joint_indices
+from ..common.joints import joint_indices
+from .request import PointData, RequestData
 from .tolerances import (JointToleranceData, Tolerances, default_tolerances,
                          first_violation, resolve_tolerances)
 

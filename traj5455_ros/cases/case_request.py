@@ -1,4 +1,4 @@
-"""A via-point case (``runtime.case_file``) as the planner's request and parameters.
+"""A via-point case (``cases.case_file``) as the planner's request and parameters.
 
 The case's via points become a request (``runtime.request.RequestData``); its start and
 end states ride on the first and last points' velocities and accelerations, which is all
@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .case_file import Case
-from .request import PointData, RequestData
+from ..runtime.request import PointData, RequestData
+from ..common.joints import joint_indices
+from ..runtime.cycle import CycleRequest
+from .case_file import Case, RepetitiveCase
 
-__all__ = ["CaseRequestError", "case_limit_values", "case_request"]
+__all__ = ["CaseRequestError", "case_cycle", "case_limit_values", "case_request"]
 
 
 class CaseRequestError(ValueError):
@@ -44,9 +46,17 @@ def case_request(case: Case) -> RequestData:
     return RequestData(tuple(case.joint_names), tuple(points))
 
 
-def case_limit_values(case: Case) -> dict[str, tuple[float, ...]]:
+def case_limit_values(case: Case | RepetitiveCase) -> dict[str, tuple[float, ...]]:
     """The planner parameters that carry the case's joints and limits."""
     limits = case.limits.per_joint(len(case.joint_names))
     return {"joint_names": tuple(case.joint_names),
             "max_velocity": _row(limits[0]), "max_acceleration": _row(limits[1]),
             "max_jerk": _row(limits[2])}
+
+
+def case_cycle(case: RepetitiveCase, joint_names) -> CycleRequest:
+    """The planner's repetitive task of ``case``, its rows in ``joint_names`` order;
+    PlanningError if the case's joints are not those."""
+    order = joint_indices(case.joint_names, joint_names, "joint_names")
+    return CycleRequest(case.speed_up[:, order], case.cycle[:, order],
+                        case.slow_down[:, order], case.repetitions)
