@@ -35,10 +35,19 @@ LOOPBACK = {
 # busy with a build; every wait polls a condition and returns as soon as it holds.
 TIMEOUT = 20.0
 # The test modules that talk over DDS, each in its own domain.
-_MODULES = ("test_planner_node", "test_gantry_node", "test_conversions", "test_spin")
+_MODULES = ("test_planner_node", "test_gantry_node", "test_conversions", "test_spin",
+            "test_follow_joint_trajectory")
 # Domains 1..100: ROS recommends at most 101 on Linux (higher ones' ports can collide
 # with the ephemeral range); 0, everyone's default, is avoided.
 _RUNS = 100 // len(_MODULES)
+
+
+def middleware() -> dict[str, str]:
+    """``LOOPBACK``, unless RMW_IMPLEMENTATION is set: the pip wheels bring Fast DDS only
+    (``RMW_IMPLEMENTATION=rmw_fastrtps_cpp``), which LOCALHOST discovery alone keeps on
+    loopback."""
+    chosen = os.environ.get("RMW_IMPLEMENTATION")
+    return {**LOOPBACK, "RMW_IMPLEMENTATION": chosen} if chosen else dict(LOOPBACK)
 
 
 def domain_id(module: str) -> int:
@@ -49,7 +58,7 @@ def domain_id(module: str) -> int:
 def environment(domain: int) -> dict[str, str]:
     """``os.environ`` for a subprocess: loopback DDS in ``domain``, unbuffered output (so
     that it can be read as it comes)."""
-    return {**os.environ, **LOOPBACK, "ROS_DOMAIN_ID": str(domain), "PYTHONUNBUFFERED": "1"}
+    return {**os.environ, **middleware(), "ROS_DOMAIN_ID": str(domain), "PYTHONUNBUFFERED": "1"}
 
 
 def package_environment(domain: int) -> dict[str, str]:
@@ -79,7 +88,7 @@ class Session:
     a running spin otherwise races with it, see ``traj5455_ros.nodes.spin``)."""
 
     def __init__(self, domain: int, threads: int = 4):
-        os.environ.update(LOOPBACK)
+        os.environ.update(middleware())
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain)
         self.executor = MultiThreadedExecutor(num_threads=threads, context=self.context)
