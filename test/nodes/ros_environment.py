@@ -36,7 +36,7 @@ LOOPBACK = {
 TIMEOUT = 20.0
 # The test modules that talk over DDS, each in its own domain.
 _MODULES = ("test_planner_node", "test_gantry_node", "test_conversions", "test_spin",
-            "test_follow_joint_trajectory")
+            "test_follow_joint_trajectory", "test_run_cycle")
 # Domains 1..100: ROS recommends at most 101 on Linux (higher ones' ports can collide
 # with the ephemeral range); 0, everyone's default, is avoided.
 _RUNS = 100 // len(_MODULES)

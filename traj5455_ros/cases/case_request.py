@@ -16,7 +16,8 @@ from ..common.joints import joint_indices
 from ..runtime.cycle import CycleRequest
 from .case_file import Case, RepetitiveCase
 
-__all__ = ["CaseRequestError", "case_cycle", "case_limit_values", "case_request"]
+__all__ = ["CaseRequestError", "case_cycle", "case_limit_values", "case_request",
+           "cycle_parameter_values"]
 
 
 class CaseRequestError(ValueError):
@@ -60,3 +61,13 @@ def case_cycle(case: RepetitiveCase, joint_names) -> CycleRequest:
     order = joint_indices(case.joint_names, joint_names, "joint_names")
     return CycleRequest(case.speed_up[:, order], case.cycle[:, order],
                         case.slow_down[:, order], case.repetitions)
+
+
+def cycle_parameter_values(case: RepetitiveCase, joint_names) -> dict[str, object]:
+    """The planner's cycle_* parameters (rows in ``joint_names`` order, row-major) that
+    make ``~/run_cycle`` run ``case``; PlanningError if its joints are not those."""
+    task = case_cycle(case, joint_names)
+    return {"cycle_speed_up": task.speed_up.ravel().tolist(),
+            "cycle_points": task.cycle.ravel().tolist(),
+            "cycle_slow_down": task.slow_down.ravel().tolist(),
+            "cycle_repetitions": int(task.repetitions)}

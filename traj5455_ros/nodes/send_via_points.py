@@ -32,7 +32,8 @@ from trajectory_msgs.msg import JointTrajectory
 
 from ..core.errors import PlanningError
 from ..cases.case_file import Case, CaseFileError, RepetitiveCase, load_case_file
-from ..cases.case_request import CaseRequestError, case_cycle, case_limit_values, case_request
+from ..cases.case_request import CaseRequestError, case_limit_values, case_request, \
+    cycle_parameter_values
 from ..runtime.outcome import FINAL, Outcome
 from ..runtime.request import RequestData
 from .gantry_conversions import outcome_fields, request_message
@@ -80,11 +81,8 @@ def load_request(path: str) -> tuple[Case | RepetitiveCase, RequestData | None]:
 def cycle_parameters(case: RepetitiveCase, joint_names) -> list[Parameter]:
     """The planner's cycle_* parameters for ``case``, rows in ``joint_names`` order;
     PlanningError if the case's joints are not those."""
-    task = case_cycle(case, joint_names)
-    return [Parameter("cycle_speed_up", value=task.speed_up.ravel().tolist()),
-            Parameter("cycle_points", value=task.cycle.ravel().tolist()),
-            Parameter("cycle_slow_down", value=task.slow_down.ravel().tolist()),
-            Parameter("cycle_repetitions", value=int(task.repetitions))]
+    return [Parameter(name, value=value)
+            for name, value in cycle_parameter_values(case, joint_names).items()]
 
 
 def describe(outcome: str, values: dict[str, str]) -> str:
