@@ -154,3 +154,19 @@ def test_the_closed_loop_harness_runs_the_task_on_the_gantry():
     expected = planned.trajectory.evaluate(run.plan_times - run.start_time, 0)
     assert np.allclose(run.plan_positions, expected, atol=1e-9)
     assert np.allclose(run.positions[-1], task.slow_down[-1], atol=1e-3)
+
+
+def test_a_cancel_in_the_slow_down_is_the_smooth_stop():
+    simulation = Simulation(**cycle_parameters(1))
+    request_id = simulation.planner.run_cycle(simulation.now)
+    simulation.run(0.1)
+    planned = simulation.event(request_id, Outcome.PLANNED)
+    slow_down_start = float(planned.values["start_time"]) + \
+        float(planned.values["total_time"]) - 1.0      # the slow-down lasts longer than 1 s
+    simulation.run(slow_down_start - simulation.now)
+    assert simulation.planner.cancel(simulation.now).startswith("stopping")
+    simulation.run_until_idle()
+    assert simulation.outcomes(request_id)[-1] is Outcome.CANCELLED
+    times, values = simulation.stream()
+    smooth(simulation, times, values)
+    assert not np.allclose(values[0, -1], CASE.slow_down[-1], atol=1e-4)    # short of home

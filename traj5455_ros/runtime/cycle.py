@@ -11,9 +11,10 @@ stream ends at rest even if nothing else happens. Every junction joins equal sta
 the stream is jerk-continuous throughout.
 
 A cancel during the task runs the slow-down from the next junction the stream has not
-yet committed (the end of the speed-up or of a cycle); only when no junction is ahead
-(in the slow-down itself) does the task simply finish its slow-down. Each completed cycle
-is an outcome (``cycle``, with its count and cycle time), then one final outcome.
+yet committed (the end of the speed-up or of a cycle): it starts in the very state the
+cycle ends in, so it is always within the limits. Only when no junction is ahead (in the
+slow-down itself) is the cancel the smooth stop of any motion. Each completed cycle is an
+outcome (``cycle``, with its count and cycle time), then one final outcome.
 
 A task starts from rest at its speed-up's first point: one farther than start_tolerance
 from the start position gets the start position prepended, as a request's first via
@@ -159,7 +160,7 @@ class CycleRun:
                                      earliest: float) -> tuple[float, int] | None:
         """On a cancel: the slow-down from the first junction at or after ``earliest``;
         returns when the task is at rest then and how many cycles it will have completed,
-        or None if no junction is ahead (then the running slow-down finishes the task)."""
+        or None if no junction is ahead (the caller stops smoothly instead)."""
         self.cancelled = True
         own = [s for s in timeline.segments if s.request_id == self.request_id]
         # every segment but the last (the slow-down) ends at a junction
