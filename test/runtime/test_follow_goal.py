@@ -12,7 +12,7 @@ import pytest
 
 from test_planner import (JOINTS, PATH, Simulation, assert_each_request_ends_once,
                           assert_stream_within_limits, jerk_steps)
-from traj5455_ros.core.errors import PlanningError
+from traj5455_ros.runtime.tolerances import GoalError
 from traj5455_ros.runtime.follow_goal import (ErrorCode, FollowGoals, GoalData, GoalStatus,
                                               goal_request)
 from traj5455_ros.runtime.outcome import Outcome
@@ -140,7 +140,7 @@ def test_keep_timing_within_the_limits_runs_with_the_given_durations():
 
 
 def test_keep_without_times_is_refused_in_words():
-    with pytest.raises(PlanningError, match="goal_timing is keep"):
+    with pytest.raises(GoalError, match="goal_timing is keep"):
         goal_request(RequestData(JOINTS, (PointData(PATH[0]), PointData(PATH[1]))), "keep")
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.errors import InputError
 from ..runtime.request import PointData, RequestData
 from ..common.joints import joint_indices
 from ..runtime.cycle import CycleRequest
@@ -20,7 +21,7 @@ __all__ = ["CaseRequestError", "case_cycle", "case_limit_values", "case_request"
            "cycle_parameter_values"]
 
 
-class CaseRequestError(ValueError):
+class CaseRequestError(InputError):
     """A case the planner's request cannot express; the message names the field."""
 
 
@@ -57,7 +58,7 @@ def case_limit_values(case: Case | RepetitiveCase) -> dict[str, tuple[float, ...
 
 def case_cycle(case: RepetitiveCase, joint_names) -> CycleRequest:
     """The planner's repetitive task of ``case``, its rows in ``joint_names`` order;
-    PlanningError if the case's joints are not those."""
+    JointNamesError if the case's joints are not those."""
     order = joint_indices(case.joint_names, joint_names, "joint_names")
     return CycleRequest(case.speed_up[:, order], case.cycle[:, order],
                         case.slow_down[:, order], case.repetitions)
@@ -65,7 +66,7 @@ def case_cycle(case: RepetitiveCase, joint_names) -> CycleRequest:
 
 def cycle_parameter_values(case: RepetitiveCase, joint_names) -> dict[str, object]:
     """The planner's cycle_* parameters (rows in ``joint_names`` order, row-major) that
-    make ``~/run_cycle`` run ``case``; PlanningError if its joints are not those."""
+    make ``~/run_cycle`` run ``case``; JointNamesError if its joints are not those."""
     task = case_cycle(case, joint_names)
     return {"cycle_speed_up": task.speed_up.ravel().tolist(),
             "cycle_points": task.cycle.ravel().tolist(),

@@ -9,13 +9,16 @@ from the same specs.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
 
+from ..core.errors import InputError
 
-class ParameterError(ValueError):
+
+class ParameterError(InputError):
     """A parameter value that cannot be used; the message names the parameter."""
 
 
@@ -75,12 +78,14 @@ class ParameterSpec:
                 raise ParameterError(f"{field}: must be an integer, got {value!r}")
             value = int(value)
         else:
-            value = float(value)
+            # an int beyond every float (a YAML file's 400 digits) is as unusable as inf
+            value = float(value) if abs(value) <= sys.float_info.max else math.inf
             if not math.isfinite(value):
                 raise ParameterError(f"{field}: must be finite, got {value!r}")
         if self.minimum is not None and not self.minimum <= value <= self.maximum:
+            shown = f"{value:g}" if isinstance(value, float) else str(value)  # 400-digit ints
             raise ParameterError(
-                f"{field}: {value:g} is outside [{self.minimum:g}, {self.maximum:g}]")
+                f"{field}: {shown} is outside [{self.minimum:g}, {self.maximum:g}]")
         return value
 
 
@@ -92,6 +97,12 @@ def checked_values(specs: Mapping[str, ParameterSpec], values: Mapping[str, obje
     if unknown:
         raise ParameterError(f"{unknown[0]}: not a parameter of the {node}")
     return {name: spec.check(values.get(name, spec.default)) for name, spec in specs.items()}
+
+
+def one_or_per_joint(values: tuple[float, ...]) -> float | tuple[float, ...]:
+    """A "one value for all joints, or one per joint" array parameter as the core and the
+    gantry model take it: the single value itself, or the tuple."""
+    return values[0] if len(values) == 1 else values
 
 
 def markdown_table(specs: Sequence[ParameterSpec]) -> str:

@@ -8,7 +8,8 @@ from .assembly import System
 from .boundary import BoundaryState
 from .errors import PlanningError
 from .inputs import as_durations, as_positions
-from .methods import Method, get_method
+from .limits import QUANTITIES
+from .methods import JERK_AT_BOTH_ENDS, Method, get_method
 from .trajectory import Trajectory
 
 MIN_POINTS = 2
@@ -23,12 +24,11 @@ def boundary_derivatives(method: Method, num_joints: int, start: BoundaryState,
         if not isinstance(state, BoundaryState):
             raise PlanningError(f"{field}: must be a BoundaryState, got {type(state).__name__}")
         derivatives = state.derivatives(num_joints, field)
-        names = ("velocity", "acceleration", "jerk")
         for order in range(orders, 3):
             if np.any(derivatives[order] != 0):
                 raise PlanningError(
-                    f"{field}.{names[order]}: method {method.name!r} cannot impose it "
-                    f"(it must be 0); 5455, 5555 and bspl5j impose the jerk at both ends")
+                    f"{field}.{QUANTITIES[order]}: method {method.name!r} cannot impose it "
+                    f"(it must be 0); {', '.join(JERK_AT_BOTH_ENDS)} impose the jerk at both ends")
         states.append(derivatives)
     return states[0], states[1]
 
@@ -56,7 +56,32 @@ def interpolate(positions, durations, method: str = "5455",
     timing = as_durations(durations, len(points) - 1)
     start_state, end_state = boundary_derivatives(spec, points.shape[1], start, end)
     layout = spec.layout(len(timing))
-    coefficients = System(layout, timing).solve(points, start_state, end_state)
+    system = System(layout, timing)
+    with np.errstate(over="ignore", invalid="ignore"):
+        coefficients = system.solve(points, start_state, end_state)
     if not np.all(np.isfinite(coefficients)):
-        raise PlanningError("durations: too far apart to solve in floating point")
-    return Trajectory(spec.name, layout, timing, coefficients)
+        raise PlanningError(_overflow_reason(system, points, start_state, end_state))
+    return Trajectory(spec.name, layout, timing, coefficients,
+                      np.vstack([points[-1], end_state[:layout.end_orders]]))
+
+
+def _overflow_reason(system: System, points: np.ndarray, start: np.ndarray,
+                     end: np.ndarray) -> str:
+    """Why a solve overflowed: the size of an input, or else the durations.
+
+    The coefficients are linear in the inputs, so a solve scaled to unit inputs that
+    stays finite puts the blame on their size; the largest one is named.
+    """
+    inputs = {"positions": points}
+    for field, state in (("start", start), ("end", end)):
+        for order, name in enumerate(("velocity", "acceleration", "jerk")):
+            inputs[f"{field}.{name}"] = state[order]
+    sizes = {field: float(np.abs(value).max()) for field, value in inputs.items()}
+    largest = max(sizes, key=sizes.get)
+    with np.errstate(over="ignore", invalid="ignore"):
+        unit = system.solve(points / sizes[largest], start / sizes[largest],
+                            end / sizes[largest])
+    if np.all(np.isfinite(unit)):
+        return (f"{largest}: {sizes[largest]:.3g} is too large: the trajectory through it "
+                f"overflows floating point")
+    return "durations: too far apart to solve in floating point"

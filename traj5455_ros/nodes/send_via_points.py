@@ -30,13 +30,13 @@ from rclpy.utilities import remove_ros_args
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from ..core.errors import PlanningError
+from ..core.errors import JointNamesError
 from ..cases.case_file import Case, CaseFileError, RepetitiveCase, load_case_file
 from ..cases.case_request import CaseRequestError, case_limit_values, case_request, \
     cycle_parameter_values
 from ..runtime.outcome import FINAL, Outcome
 from ..runtime.request import RequestData
-from .gantry_conversions import outcome_fields, request_message
+from .conversions import outcome_fields, request_message
 
 PROG = "send_via_points"
 DEFAULT_PLANNER = "traj5455_planner"
@@ -80,7 +80,7 @@ def load_request(path: str) -> tuple[Case | RepetitiveCase, RequestData | None]:
 
 def cycle_parameters(case: RepetitiveCase, joint_names) -> list[Parameter]:
     """The planner's cycle_* parameters for ``case``, rows in ``joint_names`` order;
-    PlanningError if the case's joints are not those."""
+    JointNamesError if the case's joints are not those."""
     return [Parameter(name, value=value)
             for name, value in cycle_parameter_values(case, joint_names).items()]
 
@@ -173,7 +173,7 @@ class ViaPointSender(Node):
         joint_names = parameter_value_to_python(future.result().values[0])
         try:
             parameters = cycle_parameters(case, joint_names)
-        except PlanningError as error:
+        except JointNamesError as error:
             print(f"{PROG}: error: {case.name}: {error}", file=sys.stderr)
             return EXIT_USAGE
         future = client.set_parameters(parameters)

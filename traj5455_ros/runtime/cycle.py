@@ -29,7 +29,7 @@ from typing import Sequence
 import numpy as np
 
 from ..core.boundary import BoundaryState
-from ..core.errors import PlanningError
+from ..common.parameter_schema import ParameterError
 from ..core.limits import Limits
 from ..core.repetitive import plan_repetitive
 from .job import DIRECT, PlannedMotion, PlanningJob
@@ -78,13 +78,13 @@ class CyclePhases:
 
 
 def parameter_cycle(parameters: PlannerParameters) -> CycleRequest:
-    """The task of the cycle_* parameters; PlanningError naming the parameter."""
+    """The task of the cycle_* parameters; ParameterError naming the parameter."""
     joints = parameters.num_joints
     phases = {}
     for phase, name in zip(PHASES, ("cycle_speed_up", "cycle_points", "cycle_slow_down")):
         values = np.array(getattr(parameters, name), dtype=float)
         if len(values) < 2 * joints:
-            raise PlanningError(f"{name}: needs at least 2 via points (row-major N x "
+            raise ParameterError(f"{name}: needs at least 2 via points (row-major N x "
                                 f"{joints}, joint_names order), got {len(values)} values")
         phases[phase] = values.reshape(-1, joints)
     return CycleRequest(repetitions=parameters.cycle_repetitions, **phases)
@@ -141,8 +141,8 @@ class CycleRun:
         cycles remain."""
         times, added = [], []
         for segment in ended:
-            if segment.request_id != self.request_id or segment.kind != CYCLE \
-                    or segment.truncated:
+            cut_short = segment.end_time < segment.start_time + segment.trajectory.duration
+            if segment.request_id != self.request_id or segment.kind != CYCLE or cut_short:
                 continue
             self.completed += 1
             times.append(segment.end_time - segment.start_time)

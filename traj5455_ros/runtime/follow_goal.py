@@ -40,12 +40,12 @@ from typing import Sequence
 
 import numpy as np
 
-from ..core.errors import PlanningError
+from ..core.errors import InputError, JointNamesError
 from .outcome import Outcome, OutcomeEvent
 from .planner import Planner
 from ..common.joints import joint_indices
 from .request import PointData, RequestData
-from .tolerances import (JointToleranceData, Tolerances, default_tolerances,
+from .tolerances import (GoalError, JointToleranceData, Tolerances, default_tolerances,
                          first_violation, resolve_tolerances)
 
 GOAL_TIMINGS = ("retime", "keep")
@@ -128,7 +128,7 @@ def goal_request(trajectory: RequestData, timing: str) -> RequestData:
         points = [PointData(point.positions) for point in points]
     elif timing == "keep":
         if points and not any(point.time_from_start for point in points):
-            raise PlanningError("trajectory.points: goal_timing is keep, but every "
+            raise GoalError("trajectory.points: goal_timing is keep, but every "
                                 "time_from_start is 0; give the timing, or set goal_timing "
                                 "to retime")
         last = len(points) - 1
@@ -136,11 +136,12 @@ def goal_request(trajectory: RequestData, timing: str) -> RequestData:
                   PointData(point.positions, time_from_start=point.time_from_start)
                   for index, point in enumerate(points)]
     else:
-        raise PlanningError(f"goal_timing: {timing!r} is not one of {', '.join(GOAL_TIMINGS)}")
+        raise GoalError(f"goal_timing: {timing!r} is not one of {', '.join(GOAL_TIMINGS)}")
     return replace(trajectory, points=tuple(points))
 
 
 def _invalid_code(reason: str) -> ErrorCode:
+    """The code of a request the planner rejected, from its reason's field."""
     return ErrorCode.INVALID_JOINTS if reason.startswith("joint_names") else \
         ErrorCode.INVALID_GOAL
 
@@ -173,13 +174,14 @@ class FollowGoals:
             final = resolve_tolerances(goal.goal_tolerance, names, default_tolerances(
                 parameters.goal_position_tolerance, joints), "goal_tolerance")
             if not np.isfinite(goal.goal_time_tolerance) or goal.goal_time_tolerance < 0:
-                raise PlanningError(f"goal_time_tolerance: must be ≥ 0 s, got "
+                raise GoalError(f"goal_time_tolerance: must be ≥ 0 s, got "
                                     f"{goal.goal_time_tolerance!r}")
             request = goal_request(goal.trajectory, parameters.goal_timing)
-        except PlanningError as error:
+        except InputError as error:
             request_id = self._planner.reject(str(error), now)
-            self._results.append((request_id, GoalResult(
-                GoalStatus.ABORTED, _invalid_code(str(error)), str(error))))
+            code = ErrorCode.INVALID_JOINTS if isinstance(error, JointNamesError) \
+                else ErrorCode.INVALID_GOAL
+            self._results.append((request_id, GoalResult(GoalStatus.ABORTED, code, str(error))))
             return request_id
         goal_time = goal.goal_time_tolerance or parameters.goal_time_tolerance
         request_id = self._planner.submit(request, now)
@@ -201,7 +203,7 @@ class FollowGoals:
         planner reports unusable feedback itself)."""
         try:
             order = joint_indices(names, self.joint_names, "feedback.name", allow_extra=True)
-        except PlanningError:
+        except JointNamesError:
             return
         positions = np.asarray(positions, dtype=float)
         velocities = np.asarray(velocities, dtype=float)

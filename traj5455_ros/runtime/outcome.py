@@ -16,6 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum, IntEnum
 
+from ..core.errors import Traj5455Error
+
 
 class Outcome(str, Enum):
     PLANNED = "planned"
@@ -52,7 +54,7 @@ DEFAULT_LEVEL = {Outcome.PLANNED: Level.OK, Outcome.CYCLE: Level.OK, Outcome.COM
                  Outcome.REJECTED: Level.ERROR, Outcome.ABORTED: Level.ERROR}
 
 
-class LifecycleError(RuntimeError):
+class LifecycleError(Traj5455Error, RuntimeError):
     """A transition the lifecycle does not allow: a bug in the caller, not bad input."""
 
 

@@ -19,9 +19,13 @@ from typing import Sequence
 
 import numpy as np
 
-from ..core.errors import PlanningError
+from ..core.errors import InputError
 
 QUANTITIES = ("position", "velocity", "acceleration")
+
+
+class GoalError(InputError):
+    """A FollowJointTrajectory goal field that cannot be used (its tolerances, its timing)."""
 
 
 @dataclass(frozen=True)
@@ -61,22 +65,22 @@ def default_tolerances(position: float, num_joints: int) -> Tolerances:
 
 def resolve_tolerances(given: Sequence[JointToleranceData], joint_names: Sequence[str],
                        defaults: Tolerances, field: str) -> Tolerances:
-    """The goal's tolerances over ``defaults``; PlanningError naming ``field[i]``."""
+    """The goal's tolerances over ``defaults``; GoalError naming ``field[i]``."""
     table = defaults.table.copy()
     seen: list[str] = []
     for index, tolerance in enumerate(given):
         if tolerance.name not in joint_names:
-            raise PlanningError(f"{field}[{index}].name: unknown joint {tolerance.name!r} "
+            raise GoalError(f"{field}[{index}].name: unknown joint {tolerance.name!r} "
                                 f"(configured: {', '.join(joint_names)})")
         if tolerance.name in seen:
-            raise PlanningError(f"{field}[{index}].name: joint {tolerance.name!r} is "
+            raise GoalError(f"{field}[{index}].name: joint {tolerance.name!r} is "
                                 f"listed twice")
         seen.append(tolerance.name)
         joint = list(joint_names).index(tolerance.name)
         for order, quantity in enumerate(QUANTITIES):
             value = getattr(tolerance, quantity)
             if not math.isfinite(value):
-                raise PlanningError(f"{field}[{index}].{quantity}: must be finite, "
+                raise GoalError(f"{field}[{index}].{quantity}: must be finite, "
                                     f"got {value!r}")
             if value > 0:
                 table[order, joint] = value

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..common.joints import joint_indices
 from ..runtime.cycle import CycleRequest
+from ..core.errors import InputError
 from ..runtime.outcome import FINAL, Outcome, OutcomeEvent
 from ..runtime.parameters import PlannerParameters
 from ..runtime.planner import Planner
@@ -36,7 +37,7 @@ SETTLE_TIME = 0.5       # s simulated after the final outcome: the residual-vibr
 TIMEOUT = 600.0         # s simulated without a final outcome: the run gives up
 
 
-class ClosedLoopError(ValueError):
+class ClosedLoopError(InputError):
     """Planner and gantry set up so that they cannot run together; names the field."""
 
 
@@ -139,7 +140,7 @@ def _run(planner: Planner, request: RequestData | CycleRequest, gantry: GantryMo
     events: list[OutcomeEvent] = []
     plans = []
 
-    planner.feedback(gantry_joints, gantry.state.position, 0.0)
+    planner.feedback(gantry_joints, gantry.measured_state.position, 0.0)
     if isinstance(request, CycleRequest):
         planner.submit_cycle(request, 0.0)
     else:
@@ -164,7 +165,7 @@ def _run(planner: Planner, request: RequestData | CycleRequest, gantry: GantryMo
             gantry.step(command)
             if command is not None:
                 held, command = command, None   # the model holds it from now on
-            planner.feedback(gantry_joints, gantry.state.position, now)
+            planner.feedback(gantry_joints, gantry.measured_state.position, now)
             state = gantry.true_state
             times.append(now)
             positions.append(state.position)
