@@ -1,9 +1,11 @@
 """~/follow_joint_trajectory over real ROS 2, the way MoveIt uses it, with the simulated
 gantry in the loop (skipped where rclpy or control_msgs is not installed).
 
-Planner, gantry and an ActionClient run in this process, in a session of this module's
-own (planning in the planner's worker process). The gantry's y axis has a low servo bandwidth, so it lags the plan: enough for a
-path tolerance to catch it, well inside max_tracking_error.
+Planner and an ActionClient run in this process, in a session of this module's own
+(planning in the planner's worker process); the gantry runs as a subprocess, as
+``ros2 run`` starts it, so a busy test process cannot starve its steps. The gantry's y
+axis has a low servo bandwidth, so it lags the plan: enough for a path tolerance to catch
+it, well inside max_tracking_error.
 """
 
 import numpy as np
@@ -22,8 +24,8 @@ from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
+from node_processes import NodeProcesses  # noqa: E402
 from ros_environment import TIMEOUT, Session, domain_id, wait_for  # noqa: E402
-from traj5455_ros.nodes.gantry_node import GantryNode  # noqa: E402
 from traj5455_ros.nodes.planner_node import PlannerNode  # noqa: E402
 from traj5455_ros.runtime.follow_goal import ErrorCode  # noqa: E402
 
@@ -85,20 +87,24 @@ def line(start, end, points=30):
 
 @pytest.fixture(scope="module")
 def ros():
+    processes = NodeProcesses(DOMAIN)
+    gantry = processes.module("gantry_node", "-p",
+                              f"servo_bandwidth:=[50.0, {LAGGING_BANDWIDTH}, 50.0]")
     session = Session(DOMAIN, threads=6)
-    # the process worker (the default): planning in a thread would hold the GIL and starve
-    # the in-process gantry's steps, which the planner then sees as a tracking error
+    # the process worker (the default): planning in a thread holds the GIL and delays the
+    # stream on a busy machine
     planner = session.add(PlannerNode(context=session.context))
-    gantry = session.add(GantryNode(context=session.context, parameter_overrides=[
-        Parameter("servo_bandwidth", value=[50.0, LAGGING_BANDWIDTH, 50.0])]))
     client = Client(session)
     try:
         assert client.action.wait_for_server(timeout_sec=TIMEOUT)
-        assert wait_for(lambda: client.states)
+        assert wait_for(lambda: client.states), gantry.output
         yield planner, gantry, client
     finally:
         planner.close()
         session.close()
+        code, output = gantry.interrupt()
+        processes.close()
+        assert code == 0 and "Traceback" not in output, output
 
 
 def at_rest(client):
