@@ -1,5 +1,5 @@
-# Parameters of the planner node (`ros2 run traj5455_ros planner --ros-args --params-file
-# config/planner.yaml`, or launch/planner.launch.py). Every parameter is listed; the table
+# Parameters of the planner node (`ros2 run traj5455_ros traj5455_planner --ros-args
+# --params-file config/planner.yaml`, or launch/planner.launch.py). Every parameter is listed; the table
 # with types, ranges and descriptions is traj5455_ros/runtime/parameters.py
 # (`python3 -m traj5455_ros.runtime.parameters` prints it). Values here are the defaults,
 # except via_points (the pick & place of config/pick_and_place.yaml, for ~/plan).
@@ -17,12 +17,16 @@ traj5455_planner:
     jerk_weight: 1.0
     energy_weight: 1.0
     publish_rate: 100.0             # Hz
-    window_size: 1                  # points per ~/joint_trajectory message
+    window_size: 10                 # points per ~/joint_trajectory message (0.1 s ahead at 100 Hz)
     feedback_topic: 'joint_states'
     start_tolerance: 0.001          # m
     max_tracking_error: 0.05        # m
     feedback_timeout: 0.5           # s
     worker: 'process'               # process or thread
+    max_via_points: 1000            # bounds of a request: rejected, with the bound, beyond them
+    max_duration: 600.0             # s
+    max_planned_trajectory_points: 100000
+    max_compute_time: 10.0          # s, then the plan is abandoned
     goal_timing: 'retime'           # ~/follow_joint_trajectory: retime (minimum time) or keep
     path_position_tolerance: 0.0    # m, 0: not checked
     goal_position_tolerance: 0.0    # m, 0: not checked

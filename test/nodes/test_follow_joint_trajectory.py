@@ -143,14 +143,16 @@ def test_a_moveit_like_goal_succeeds_with_feedback_and_the_gantry_arrives(ros):
 def test_a_cancel_stops_smoothly_and_the_result_follows_at_rest(ros):
     _, _, client = ros
     start = at_rest(client)[[2, 0, 1]]
-    handle = client.send(goal(line(start, start + [0.0, -0.3, 0.0])))
+    # ~4 s: a cancel's stop starts no earlier than the splice lead, which covers twice the
+    # longest recent compute time (seconds, for a 30-point goal on a busy machine)
+    handle = client.send(goal(line(start, start + [0.0, -0.9, 0.0])))
     assert wait_for(lambda: np.abs(client.position()[0] - start[1]) > 0.01)
     cancel = handle.cancel_goal_async()
     assert wait_for(cancel.done)
     response = client.result(handle)
     assert response.status == GoalStatus.STATUS_CANCELED
     stopped = at_rest(client)
-    assert abs(stopped[0] - (start[1] - 0.3)) > 0.05          # stopped on the way
+    assert abs(stopped[0] - (start[1] - 0.9)) > 0.05          # stopped on the way
 
 
 def test_a_new_goal_preempts_the_running_one(ros):

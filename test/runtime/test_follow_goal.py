@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from test_planner import (JOINTS, PATH, Simulation, assert_each_request_ends_once,
-                          assert_stream_within_limits, jerk_steps)
+                          assert_stream_within_limits, jerk_steps, messages_after)
 from traj5455_ros.runtime.tolerances import GoalError
 from traj5455_ros.runtime.follow_goal import (ErrorCode, FollowGoals, GoalData, GoalStatus,
                                               goal_request)
@@ -51,7 +51,10 @@ class GoalSimulation(Simulation):
         self.step += 1
         if self.messages:
             commanded = np.array(self.messages[-1].positions[0])
-            self.goals.feedback(JOINTS, self.disturbance(self.now, commanded), (), self.now)
+            measured = self.disturbance(self.now, commanded)
+            # as the node does: the same feedback to the planner and to the goals
+            self.planner.feedback(JOINTS, measured, self.now)
+            self.goals.feedback(JOINTS, measured, (), self.now)
         self.executor.run()
         self.messages += self.planner.tick(self.now)
         self.collect()
@@ -168,7 +171,12 @@ def test_a_path_tolerance_violation_stops_smoothly_and_reports_after_the_stop():
     final = simulation.messages[-1]
     assert np.all(final.velocities == 0) and np.all(final.accelerations == 0)
     assert not np.allclose(final.positions, PATH[-1])            # stopped on the way
-    times, values = simulation.stream()
+    # the stop starts from the measured state (as a tracking-error abort's): within the
+    # limits and jerk-continuous from there
+    after = messages_after(simulation, aborted.time)
+    times = np.array([m.stamp + m.time_from_start[0] for m in after])
+    values = np.stack([np.array([getattr(m, name)[0] for m in after])
+                       for name in ("positions", "velocities", "accelerations")])
     assert_stream_within_limits(simulation, times, values)
     assert jerk_steps(times, values[2]).max() < 0.05 * simulation.parameters.limit_table[2].min()
 

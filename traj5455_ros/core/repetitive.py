@@ -25,8 +25,8 @@ from .inputs import brief
 from .interpolation import check_points
 from .limits import Limits
 from .methods import JERK_AT_BOTH_ENDS, get_method
-from .optimization import (TRIVIAL_SEGMENT_DURATION, Plan, TimingPoint, TimingProblem,
-                           optimize_timing, plan_min_time, single_blas_thread)
+from .timing import (TRIVIAL_SEGMENT_DURATION, Plan, TimingPoint, TimingProblem,
+                     optimize_timing, plan_min_time, single_blas_thread)
 from .trajectory import Trajectory
 
 # Junction points must coincide to this, relative to the size of the motion.

@@ -25,7 +25,7 @@ from .boundary import BoundaryState
 from .costs import make_cost
 from .errors import InfeasibleError
 from .interpolation import interpolate
-from .optimization import FEASIBILITY_TOLERANCE
+from .timing import FEASIBILITY_TOLERANCE
 from .trajectory import Trajectory
 
 STOP_METHOD = "5455"    # with two via points: imposes v, a, j at both ends
@@ -61,6 +61,11 @@ def smoothest_stop(state: np.ndarray, duration: float) -> Trajectory:
     own = _JERK.integral(unit.normalized, pieces).sum(axis=0)
     return interpolate(np.stack([position, position - cross / own]), [duration],
                        STOP_METHOD, start=start)
+
+
+def hold(position: np.ndarray, duration: float) -> Trajectory:
+    """Rest at ``position`` (J,) for ``duration`` s: the stop of a robot already at rest."""
+    return interpolate(np.stack([position, position]), [duration], STOP_METHOD)
 
 
 def _time_scale(state: np.ndarray, limits: np.ndarray) -> float:

@@ -11,19 +11,22 @@ occupies no executor thread while it runs; one timer (``FEEDBACK_RATE``) publish
 feedback of the running goals and completes the futures of the finished ones. Goal,
 cancel and timer callbacks share one mutually exclusive group, so ``FollowGoals`` is
 called from one thread at a time; the execute coroutine runs as an executor task (no
-group), and feedback and outcome events come from the node's other groups, so every
-call into ``FollowGoals`` also holds one lock.
+group), and outcome events come from the node's other groups, so every call into
+``FollowGoals`` also holds one lock. Feedback arrives on the node's stream thread, which
+must never wait behind that lock (a goal's result is sent under it): it only queues each
+message (``feedback``), and the timer checks the queued ones against the path tolerances,
+each at its measurement time, so a violation is acted on within 1/``FEEDBACK_RATE`` s.
 """
 
 from __future__ import annotations
 
 import math
 import threading
+from collections import deque
 
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.task import Future
-from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from control_msgs.action import FollowJointTrajectory
@@ -34,6 +37,9 @@ from . import conversions
 
 ACTION_NAME = "~/follow_joint_trajectory"
 FEEDBACK_RATE = 20.0    # Hz: feedback of the running goal, and how soon a result is sent
+# feedback messages queued between two timer calls, at most (the newest are kept): 1 kHz
+# feedback for 0.5 s of a starved executor
+FEEDBACK_BACKLOG = 500
 
 
 def _tolerances(messages) -> tuple[JointToleranceData, ...]:
@@ -60,9 +66,14 @@ def _point(values, with_acceleration: bool) -> JointTrajectoryPoint:
 class FollowJointTrajectoryServer:
     """The action server of a planner node (``node._planner``, its clock epoch)."""
 
-    def __init__(self, node, planner, epoch: conversions.ClockEpoch):
+    def __init__(self, node, planner, epoch: conversions.ClockEpoch, on_input=lambda: None):
+        """``on_input`` tells the node that the planner got an input (a goal, a cancel):
+        its stream may have work, and its events (a goal rejected at once) wait to be
+        published, and observed here."""
         self._node = node
         self._epoch = epoch
+        self._on_input = on_input
+        self._feedback = deque(maxlen=FEEDBACK_BACKLOG)
         self._goals = FollowGoals(planner, clock_offset=epoch.epoch_ns / 1e9)
         self._waiting: dict[int, tuple[object, Future]] = {}   # request id -> handle, result
         self._lock = threading.Lock()
@@ -74,9 +85,10 @@ class FollowJointTrajectoryServer:
         self._handles: dict[bytes, int] = {}                    # goal uuid -> request id
         node.create_timer(1.0 / FEEDBACK_RATE, self._on_timer, callback_group=group)
 
-    def feedback(self, message: JointState, now: float) -> None:
-        with self._lock:
-            self._goals.feedback(message.name, message.position, message.velocity, now)
+    def feedback(self, names, positions, velocities, measured: float) -> None:
+        """A feedback message measured at clock time ``measured``, queued for the timer
+        (cheap and lock-free: called on the stream thread)."""
+        self._feedback.append((names, positions, velocities, measured))
 
     def observe(self, events, now: float) -> None:
         """The planner's outcome events, as the node takes them for ~/outcome."""
@@ -94,6 +106,7 @@ class FollowJointTrajectoryServer:
             self._handles[bytes(goal_handle.goal_id.uuid)] = request_id
             self._waiting[request_id] = (goal_handle, done)
             self._deliver(now)
+        self._on_input()
         return await done
 
     def _on_cancel(self, goal_handle) -> CancelResponse:
@@ -102,10 +115,13 @@ class FollowJointTrajectoryServer:
             if request_id is None or request_id not in self._waiting:
                 return CancelResponse.REJECT
             self._goals.cancel(request_id, self._now())
-            return CancelResponse.ACCEPT
+        self._on_input()
+        return CancelResponse.ACCEPT
 
     def _on_timer(self) -> None:
         with self._lock:
+            while self._feedback:
+                self._goals.feedback(*self._feedback.popleft())
             now = self._now()
             self._deliver(now)
             running = [(goal_handle, self._goals.feedback_of(request_id, now))

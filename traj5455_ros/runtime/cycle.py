@@ -4,8 +4,8 @@ a cycle repeated ``repetitions`` times (0: until cancelled), slow-down via point
 Planning is ``core.repetitive.plan_repetitive`` (the cycle once, with the same velocity,
 acceleration and jerk at both ends; speed-up into and slow-down out of that state), run
 in the worker like any plan. Its time does not depend on the repetitions, and neither
-does the timeline: it holds the speed-up, at most ``CYCLES_AHEAD`` cycles and the
-slow-down, and ``CycleRun`` splices one more cycle in front of the slow-down each time a
+does the timeline: the worker lays out (and samples, for ~/planned_trajectory) the
+speed-up, at most ``CYCLES_AHEAD`` cycles and the slow-down, and ``CycleRun`` splices one more cycle in front of the slow-down each time a
 cycle completes, while cycles remain. The slow-down is therefore always scheduled: the
 stream ends at rest even if nothing else happens. Every junction joins equal states, so
 the stream is jerk-continuous throughout.
@@ -32,6 +32,7 @@ from ..core.boundary import BoundaryState
 from ..common.parameter_schema import ParameterError
 from ..core.limits import Limits
 from ..core.repetitive import plan_repetitive
+from .bounds import PlanBounds
 from .job import DIRECT, PlannedMotion, PlanningJob
 from .parameters import PlannerParameters
 from .timeline import MOTION, Segment, Timeline
@@ -63,15 +64,18 @@ class CyclePhases:
     speed_up: np.ndarray
     cycle: np.ndarray
     slow_down: np.ndarray
+    cycles: int                 # scheduled from the start (``first_cycles``)
 
     def plan(self, job: PlanningJob) -> PlannedMotion:
-        """Speed-up, one cycle, slow-down as pieces (kinds MOTION, CYCLE, MOTION)."""
+        """Speed-up, ``cycles`` cycles, slow-down as pieces (kinds MOTION, CYCLE…,
+        MOTION): the task's start on the timeline."""
         plan = plan_repetitive(self.speed_up, self.cycle, self.slow_down, 1,
                                Limits(*job.limits), job.method)
         phases = (plan.speed_up, plan.cycle, plan.slow_down)
         statuses = {phase.status for phase in phases}
         return PlannedMotion(
-            ((MOTION, plan.speed_up.trajectory), (CYCLE, plan.cycle.trajectory),
+            ((MOTION, plan.speed_up.trajectory),
+             *((CYCLE, plan.cycle.trajectory),) * self.cycles,
              (MOTION, plan.slow_down.trajectory)), DIRECT,
             sum(phase.iterations for phase in phases),
             "optimal" if statuses <= {"optimal", "trivial"} else "not_converged")
@@ -90,6 +94,11 @@ def parameter_cycle(parameters: PlannerParameters) -> CycleRequest:
     return CycleRequest(repetitions=parameters.cycle_repetitions, **phases)
 
 
+def first_cycles(repetitions: int) -> int:
+    """Cycles on the timeline when a task of ``repetitions`` (0: endless) starts."""
+    return CYCLES_AHEAD if repetitions == 0 else min(repetitions, CYCLES_AHEAD)
+
+
 def cycle_job(request_id: int, request: CycleRequest, start: np.ndarray, now: float,
               parameters: PlannerParameters, source: str) -> PlanningJob:
     """The planning job of a task starting at rest at ``start`` (J,) now."""
@@ -103,7 +112,9 @@ def cycle_job(request_id: int, request: CycleRequest, start: np.ndarray, now: fl
         positions=speed_up, durations=None, start=BoundaryState(), end=BoundaryState(),
         start_time=now, start_source=source,
         limits=parameters.limit_table, method=parameters.method, cost="time",
-        cycle=CyclePhases(speed_up, request.cycle, request.slow_down))
+        bounds=PlanBounds.of(parameters),
+        cycle=CyclePhases(speed_up, request.cycle, request.slow_down,
+                          first_cycles(request.repetitions)))
 
 
 class CycleRun:
@@ -111,25 +122,14 @@ class CycleRun:
     cancel into the slow-down from the next junction."""
 
     def __init__(self, request_id: int, repetitions: int, segments: list[Segment]):
+        """``segments``: the task as it starts (speed-up, its first cycles, slow-down)."""
         self.request_id = request_id
         self.repetitions = repetitions              # 0: until cancelled
-        self.speed_up, cycle, self.slow_down = segments
-        self.cycle = cycle.trajectory
+        self.speed_up, self.slow_down = segments[0], segments[-1]
+        self.cycle = segments[1].trajectory
         self.completed = 0
-        self.scheduled = 1
+        self.scheduled = len(segments) - 2
         self.cancelled = False
-
-    def schedule(self) -> list[Segment]:
-        """The segments to start with: speed-up, the first cycles, slow-down."""
-        self.scheduled = CYCLES_AHEAD if self.repetitions == 0 \
-            else min(self.repetitions, CYCLES_AHEAD)
-        t = self.speed_up.end_time
-        segments = [self.speed_up]
-        for _ in range(self.scheduled):
-            segments.append(Segment(self.cycle, t, self.request_id, CYCLE))
-            t += self.cycle.duration
-        segments.append(Segment(self.slow_down.trajectory, t, self.request_id, MOTION))
-        return segments
 
     def _more(self, scheduled: int) -> bool:
         return not self.cancelled and (self.repetitions == 0 or scheduled < self.repetitions)
