@@ -13,9 +13,12 @@ import numpy as np
 
 from ..core.errors import InputError
 from ..runtime.request import PointData, RequestData
-from .case_file import Case
+from ..common.joints import joint_indices
+from ..runtime.cycle import CycleRequest
+from .case_file import Case, RepetitiveCase
 
-__all__ = ["CaseRequestError", "case_limit_values", "case_request"]
+__all__ = ["CaseRequestError", "case_cycle", "case_limit_values", "case_request",
+           "cycle_parameter_values"]
 
 
 class CaseRequestError(InputError):
@@ -45,9 +48,27 @@ def case_request(case: Case) -> RequestData:
     return RequestData(tuple(case.joint_names), tuple(points))
 
 
-def case_limit_values(case: Case) -> dict[str, tuple[float, ...]]:
+def case_limit_values(case: Case | RepetitiveCase) -> dict[str, tuple[float, ...]]:
     """The planner parameters that carry the case's joints and limits."""
     limits = case.limits.per_joint(len(case.joint_names))
     return {"joint_names": tuple(case.joint_names),
             "max_velocity": _row(limits[0]), "max_acceleration": _row(limits[1]),
             "max_jerk": _row(limits[2])}
+
+
+def case_cycle(case: RepetitiveCase, joint_names) -> CycleRequest:
+    """The planner's repetitive task of ``case``, its rows in ``joint_names`` order;
+    JointNamesError if the case's joints are not those."""
+    order = joint_indices(case.joint_names, joint_names, "joint_names")
+    return CycleRequest(case.speed_up[:, order], case.cycle[:, order],
+                        case.slow_down[:, order], case.repetitions)
+
+
+def cycle_parameter_values(case: RepetitiveCase, joint_names) -> dict[str, object]:
+    """The planner's cycle_* parameters (rows in ``joint_names`` order, row-major) that
+    make ``~/run_cycle`` run ``case``; JointNamesError if its joints are not those."""
+    task = case_cycle(case, joint_names)
+    return {"cycle_speed_up": task.speed_up.ravel().tolist(),
+            "cycle_points": task.cycle.ravel().tolist(),
+            "cycle_slow_down": task.slow_down.ravel().tolist(),
+            "cycle_repetitions": int(task.repetitions)}

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from traj5455_ros.cases.case_file import Case
+from traj5455_ros.cases.case_file import Case, RepetitiveCase
 from traj5455_ros.core.comparison import MethodResult
 from traj5455_ros.core.limits import QUANTITIES
 from traj5455_ros.simulation.case_simulation import CaseSetup
@@ -92,9 +92,17 @@ def setup_line(setup: CaseSetup) -> str:
             f"{values(gantry.mode_damping)} on {', '.join(flexible) or 'no axis'}")
 
 
-def simulation_table(case: Case, results: list[SimulationResult], setup: CaseSetup) -> str:
+def _case_words(case: Case | RepetitiveCase) -> str:
+    if isinstance(case, RepetitiveCase):
+        return (f"speed-up, {case.repetitions} x a cycle of {len(case.cycle)} via points, "
+                f"slow-down")
+    return f"{len(case.positions)} via points"
+
+
+def simulation_table(case: Case | RepetitiveCase, results: list[SimulationResult],
+                     setup: CaseSetup) -> str:
     """A row per figure, a column per method, then any failures."""
-    header = [f"{case.name} ({len(case.positions)} via points)"] + [r.method for r in results]
+    header = [f"{case.name} ({_case_words(case)})"] + [r.method for r in results]
     rows = [[label.format(unit=quantity_unit(case.units, order)) if order is not None
              else label]
             + [fmt.format(value(r.metrics)) if r.metrics else "n/a" for r in results]
