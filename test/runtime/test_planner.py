@@ -314,6 +314,27 @@ def test_cancel_stops_smoothly_within_limits_and_cancels_what_waits():
     assert_each_request_ends_once(simulation)
 
 
+def test_a_cancel_after_slow_plans_stops_within_its_own_search_lead():
+    # the splice lead follows planning times (seconds after a long plan); a stop waits
+    # only for its own search, so a cancel early in a motion still stops it on the way
+    simulation = Simulation(publish_rate=500.0)
+    request_id = simulation.submit(PATH)
+    simulation.run(0.3)
+    simulation.planner._lead.record(30.0)          # as after a 30 s plan
+    message = simulation.planner.cancel(simulation.now)
+    simulation.collect()
+    simulation.run_until_idle()
+    assert simulation.outcomes(request_id) == [Outcome.PLANNED, Outcome.CANCELLED]
+    at_rest_in = float(message.rpartition("at rest in ")[2].split()[0])
+    limits = simulation.parameters.limit_table
+    # from anywhere below the velocity limit, a stop within the limits takes at most
+    # v/a + a/j (the trapezoidal bound); the search lead adds a few periods
+    assert at_rest_in < float(np.max(limits[0] / limits[1] + limits[1] / limits[2])) + 0.1
+    times, values = simulation.stream()
+    assert_stream_within_limits(simulation, times, values)
+    assert not np.allclose(simulation.messages[-1].positions[0], PATH[-1])
+
+
 NAN = float("nan")
 BAD = [
     ({"positions": [[0.1, NAN, 0.0], [0.2, 0.2, 0.2]]}, "points[0].positions"),

@@ -22,6 +22,7 @@ All public methods take one lock: node callbacks may run on several executor thr
 from __future__ import annotations
 
 import threading
+import time
 from collections import OrderedDict
 from dataclasses import dataclass
 from functools import partial
@@ -94,6 +95,9 @@ class Planner:
         self._supervisor = Supervisor(parameters.joint_names, parameters.feedback_timeout,
                                       parameters.max_tracking_error)
         self._lead = SpliceLead(parameters.period, parameters.window_size)
+        # a cancel's stop waits only for its own search (tens of ms), never for a planning
+        # lead (seconds after a long plan): measured apart
+        self._stop_lead = SpliceLead(parameters.period, parameters.window_size)
         self._measured_velocity: np.ndarray | None = None   # (J,) from the last two
         self._log = OutcomeLog()
         self._requests: dict[int, Request] = {}     # being planned (kept for a replan)
@@ -207,12 +211,14 @@ class Planner:
                 at_rest, cycles = slow_down
                 return self._record_cancel("slowing down from the next junction", at_rest,
                                            now, {"cycles": str(cycles)})
-            earliest = max(now + self._lead.lead(), self._stream.committed_time)
+            earliest = max(now + self._stop_lead.lead(), self._stream.committed_time)
             version, timeline = self._timeline.version, self._timeline.snapshot()
         # the stop is searched outside the lock (a scan of durations: tens of ms on a busy
         # machine, which the stream must not wait for), from a time far enough ahead that
         # the stream has not sent it by then
+        searching = time.perf_counter()
         found = self._first_stop(timeline, earliest)
+        self._stop_lead.record(time.perf_counter() - searching)
         with self._lock:
             if self._timeline.version != version or found[0] < self._stream.committed_time:
                 # the motion changed meanwhile, or the search outlasted its lead
@@ -275,7 +281,7 @@ class Planner:
                 raise ParameterError("joint_names, publish_rate: fixed after start-up")
             self._parameters = parameters
             self._stream.window_size = parameters.window_size
-            self._lead.window_size = parameters.window_size
+            self._lead.window_size = self._stop_lead.window_size = parameters.window_size
             self._worker.max_compute_time = parameters.max_compute_time
             self._supervisor.feedback_timeout = parameters.feedback_timeout
             self._supervisor.max_tracking_error = parameters.max_tracking_error
