@@ -150,6 +150,6 @@ def test_a_repetitive_case_runs_as_the_planners_task(cli, tmp_path):
     planned = plan_repetitive(task.speed_up, task.cycle, task.slow_down, 2, task.limits,
                               "5555")
     assert five["outcome"] == "completed"
-    assert five["execution_time"] == pytest.approx(planned.total_time, abs=0.02)
+    assert five["execution_time"] == pytest.approx(planned.duration, abs=0.02)
     assert five["final_error"] < 1e-9
     assert comparison["outcome"] == "rejected" and "jerk at both ends" in comparison["error"]

@@ -41,14 +41,14 @@ def test_a_task_by_parameters_runs_every_cycle_jerk_continuously_and_reports_eac
     cycles = [e for e in simulation.events if e.outcome is Outcome.CYCLE]
     assert [int(e.values["cycle"]) for e in cycles] == list(range(1, repetitions + 1))
     for event in cycles:
-        assert float(event.values["cycle_time"]) == pytest.approx(reference.cycle.total_time,
+        assert float(event.values["cycle_time"]) == pytest.approx(reference.cycle.duration,
                                                                  rel=1e-6)
     times, values = simulation.stream()
     # the stream is the core's whole task, sample by sample
     start = float(simulation.event(request_id, Outcome.PLANNED).values["start_time"])
-    expected = reference.trajectory.evaluate(np.minimum(times - start, reference.total_time), 0)
+    expected = reference.trajectory.evaluate(np.minimum(times - start, reference.duration), 0)
     assert np.allclose(values[0], expected, atol=1e-9)
-    assert times[-1] - start == pytest.approx(reference.total_time, abs=simulation.period)
+    assert times[-1] - start == pytest.approx(reference.duration, abs=simulation.period)
     smooth(simulation, times, values)
     assert_each_request_ends_once(simulation)
 
@@ -75,9 +75,9 @@ def test_an_endless_task_runs_until_cancelled_then_slows_down_from_the_next_junc
     # the slow-down began at the first cycle junction after the cancel
     reference = plan_repetitive(CASE.speed_up, CASE.cycle, CASE.slow_down, 1, CASE.limits)
     start = float(planned.values["start_time"])
-    junction = at_rest - reference.slow_down.total_time
-    cycles_done = (junction - start - reference.speed_up.total_time) / \
-        reference.cycle.total_time
+    junction = at_rest - reference.slow_down.duration
+    cycles_done = (junction - start - reference.speed_up.duration) / \
+        reference.cycle.duration
     assert cycles_done == pytest.approx(round(cycles_done), abs=1e-6)
     assert 0 < junction - cancel_time <= cycle_time
     # cycles reported before the cancel, and the cancel says how many ran in all
@@ -150,7 +150,7 @@ def test_the_closed_loop_harness_runs_the_task_on_the_gantry():
     assert [e.outcome for e in run.events].count(Outcome.CYCLE) == 2
     planned = plan_repetitive(task.speed_up, task.cycle, task.slow_down, 2, task.limits)
     # the published plans, splices applied, are the core's task
-    assert run.end_time - run.start_time == pytest.approx(planned.total_time, abs=0.011)
+    assert run.end_time - run.start_time == pytest.approx(planned.duration, abs=0.011)
     expected = planned.trajectory.evaluate(run.plan_times - run.start_time, 0)
     assert np.allclose(run.plan_positions, expected, atol=1e-9)
     assert np.allclose(run.positions[-1], task.slow_down[-1], atol=1e-3)

@@ -32,6 +32,7 @@ from ..core.boundary import BoundaryState
 from ..common.parameter_schema import ParameterError
 from ..core.limits import Limits
 from ..core.repetitive import plan_repetitive
+from ..core.timing import PlanStatus
 from .bounds import PlanBounds
 from .job import DIRECT, PlannedMotion, PlanningJob
 from .parameters import PlannerParameters
@@ -78,7 +79,8 @@ class CyclePhases:
              *((CYCLE, plan.cycle.trajectory),) * self.cycles,
              (MOTION, plan.slow_down.trajectory)), DIRECT,
             sum(phase.iterations for phase in phases),
-            "optimal" if statuses <= {"optimal", "trivial"} else "not_converged")
+            PlanStatus.OPTIMAL if statuses <= {PlanStatus.OPTIMAL, PlanStatus.TRIVIAL}
+            else PlanStatus.NOT_CONVERGED)
 
 
 def parameter_cycle(parameters: PlannerParameters) -> CycleRequest:

@@ -170,7 +170,8 @@ def _plan_motion(job: PlanningJob) -> PlannedMotion:
         return job.cycle.plan(job)
     pieces: list[tuple[str, Trajectory]] = []
     if job.durations is not None:
-        trajectory, splice, iterations, status = _user_timing(job), DIRECT, 0, PlanStatus.USER_TIMING
+        trajectory, splice, iterations = _user_timing(job), DIRECT, 0
+        status = PlanStatus.USER_TIMING
     else:
         try:
             plan = _minimum_time(job, job.positions, job.start, job.initial_durations)
