@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from traj5455_ros.core import Limits, check_limits, plan_min_time
+from traj5455_ros.core import Limits, peak_ratios, plan_min_time
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingProblem, optimize_timing, single_blas_thread
@@ -84,7 +84,7 @@ def main() -> None:
                 row += f"{'-':>8} {'-':>9} "
             topp = toppra_seconds(points, limits)
             row += (f"{topp:>9.3f} {ours / topp:>8.2f} " if topp else f"{'-':>9} {'-':>8} ")
-            row += f"{check_limits(plan.trajectory, limits).max():>9.6f}"
+            row += f"{peak_ratios(plan.trajectory, limits).max():>9.6f}"
             print(row, flush=True)
     print(f"\ntime(N) / time({first[0]}) follows from the 'ours s' column.")
 

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, PlanningError,
-                               check_limits, plan_min_time)
+                               peak_ratios, plan_min_time)
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
@@ -83,8 +83,8 @@ def test_long_paths_plan_with_slp_in_memory_linear_in_n():
     rng = np.random.default_rng(0)
     points, limits = random_walk(rng, 320, 1)
     plan = plan_min_time(points, limits, "5555")
-    assert np.all(check_limits(plan.trajectory, limits) <= 1 + 1e-9)
-    assert check_limits(plan.trajectory, limits).max() >= 1 - 1e-6
+    assert np.all(peak_ratios(plan.trajectory, limits) <= 1 + 1e-9)
+    assert peak_ratios(plan.trajectory, limits).max() >= 1 - 1e-6
     # the dense alternative would need N² memory: 5455 at 10^5 points is refused up front
     huge = problem_of("5455", np.zeros((100_000, 6)), Limits(2.5, 10, 50))
     assert dense_jacobian_bytes(huge) > PLANNING_MEMORY_BOUND
@@ -123,7 +123,7 @@ def test_a_given_timing_outside_by_round_off_is_moved_onto_the_limits(excess, mo
     # the optimum squeezed so that its tightest peak exceeds the limit by ~excess
     squeezed = plain.durations * (1 - excess / 3)
     warm = plan_min_time(points, PAPER, start=start, initial_durations=squeezed)
-    assert check_limits(warm.trajectory, PAPER).max() <= 1 + 1e-12
+    assert peak_ratios(warm.trajectory, PAPER).max() <= 1 + 1e-12
     assert warm.total_time <= squeezed.sum() * (1 + 1e-8)
 
 
@@ -133,4 +133,4 @@ def test_a_trivial_plan_stays_within_a_tiny_jerk_limit():
     for method in METHODS:
         plan = plan_min_time([[0.3, -0.7, 1.1]] * 5, limits, method)
         assert plan.status == "trivial"
-        assert check_limits(plan.trajectory, limits).max() <= 1 + 1e-12
+        assert peak_ratios(plan.trajectory, limits).max() <= 1 + 1e-12
