@@ -137,7 +137,8 @@ def main() -> None:
           f"ruckig: {'yes' if have_ruckig else 'not installed'}")
     header = (f"{'case':>10} {'N':>4} {'J':>2} {'plan ms':>9} {'iter':>5} {'Σh s':>8} "
               f"{'binding v/a/j':>13} {'×interp':>8} |"
-              f"{'toppra ms':>10} {'T_tp s':>7} {'T/T_tp':>7} {'jerk/lim':>9} {'v,a/lim':>11} |"
+              f"{'toppra ms':>10} {'ms/ms_tp':>8} {'T_tp s':>7} {'T/T_tp':>7} {'jerk/lim':>9} "
+              f"{'v,a/lim':>11} |"
               f"{'ruckig ms':>10} {'T_rk s':>7} {'T/T_rk':>7}")
     print(header)
     print("-" * len(header))
@@ -158,12 +159,13 @@ def main() -> None:
                 toppra_seconds, trajectory = median_seconds(lambda: toppra_plan(points),
                                                             repeats)
                 peaks = toppra_peaks(trajectory)
-                row += (f"{toppra_seconds * 1e3:>10.2f} {trajectory.duration:>7.3f} "
+                row += (f"{toppra_seconds * 1e3:>10.2f} {seconds / toppra_seconds:>8.2f} "
+                        f"{trajectory.duration:>7.3f} "
                         f"{plan.total_time / trajectory.duration:>7.2f} "
                         f"{peaks[2].max():>9.2f} "
                         f"{peaks[0].max():>5.3f},{peaks[1].max():>5.3f} |")
             else:
-                row += f"{'-':>10} {'-':>7} {'-':>7} {'-':>9} {'-':>11} |"
+                row += f"{'-':>10} {'-':>8} {'-':>7} {'-':>7} {'-':>9} {'-':>11} |"
             if have_ruckig:
                 ruckig_seconds, duration = median_seconds(lambda: ruckig_plan(points), repeats)
                 row += (f"{ruckig_seconds * 1e3:>10.2f} {duration:>7.3f} "
