@@ -4,7 +4,8 @@
 
 The path of issue 11: steps N(0, 0.05) rad per joint, limits v 2-3, a 8-12, j 40-60 per
 joint (seed 0). Columns: our compute time, solver iterations and Σh; the SLSQP reference (the full optimizer,
-``optimize_timing(solver=solve_slsqp)``) where N ≤ --reference-up-to, and our Σh over it;
+``optimize_timing(solver=solve_slsqp)``) where N ≤ --reference-up-to, and our Σh over it
+("ours" where our planner is SLSQP itself: below SLP_FROM_SEGMENTS, and for 5455/545/445);
 TOPP-RA 0.6 (v + a only, 2N grid points, when installed) and our time over its time; the
 largest exact peak / limit of our plan. One BLAS thread; one run per size (minutes at
 N = 1000 otherwise), all in the same run so machine load is shared.
@@ -22,6 +23,7 @@ from traj5455_ros.core import Limits, peak_ratios, plan_min_time
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingProblem, optimize_timing, single_blas_thread
+from traj5455_ros.core.timing.slp import slp_applies
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 
 
@@ -50,10 +52,14 @@ def toppra_seconds(points: np.ndarray, limits: Limits) -> float | None:
     return time.perf_counter() - began
 
 
-def reference(points: np.ndarray, limits: Limits, method: str) -> tuple[float, float]:
+def timing_problem(points: np.ndarray, limits: Limits, method: str) -> TimingProblem:
     rest = np.zeros((3, points.shape[1]))
-    problem = TimingProblem(METHODS[method], points, limits.per_joint(points.shape[1]), rest,
-                            rest, make_cost("time", {}))
+    return TimingProblem(METHODS[method], points, limits.per_joint(points.shape[1]), rest,
+                         rest, make_cost("time", {}))
+
+
+def reference(points: np.ndarray, limits: Limits, method: str) -> tuple[float, float]:
+    problem = timing_problem(points, limits, method)
     began = time.perf_counter()
     point, _, _ = optimize_timing(problem, solver=solve_slsqp)
     return time.perf_counter() - began, point.objective
@@ -77,7 +83,9 @@ def main() -> None:
             ours = time.perf_counter() - began
             first = first or (size, ours)
             row = f"{size:>5} {ours:>8.2f} {plan.iterations:>5} {plan.total_time:>9.3f} "
-            if size <= args.reference_up_to:
+            if not slp_applies(timing_problem(points, limits, args.method)):
+                row += f"{'ours':>8} {1:>9.6f} "
+            elif size <= args.reference_up_to:
                 seconds, objective = reference(points, limits, args.method)
                 row += f"{seconds:>8.2f} {plan.total_time / objective:>9.6f} "
             else:
