@@ -56,9 +56,12 @@ _SCALING_ROUNDS = 10
 _ACCEPT, _EXPAND = 0.1, 0.75
 # Linearized ratios aim this far inside the limits from a moving state, and HiGHS holds
 # the LP's rows to a tenth of it (its default 1e-7 left steps that only halved a 1e-8
-# excess next to a millisecond segment).
+# excess next to a millisecond segment). Without presolve the same 82 steps, to the same
+# optimum, took 15-20 % less time on a 400-point random walk with scipy 1.17, 4 % with
+# 1.11 (one run each, same iterates on both).
 _MARGIN = 1e-9
-_HIGHS_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+_HIGHS_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10,
+                  "presolve": False}
 _MAX_ITERATIONS = 200
 
 
