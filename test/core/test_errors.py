@@ -30,10 +30,12 @@ CASES = [
     ("negative duration", dict(durations=[1, -1, 1, 1]), ["durations", "positive"]),
     ("wrong count", dict(durations=[1, 1, 1]), ["durations", "4 segment durations"]),
     # once a trajectory whose evaluate(0.0) was NaN
-    ("tiny duration", dict(durations=[1e-70, 1, 1, 1]), ["durations: from 1e-30 to 1e+40"]),
-    ("huge position", dict(positions=np.full((5, 2), 1e308)), ["positions: at most 1e+100"]),
+    ("tiny duration", dict(durations=[1e-70, 1, 1, 1]),
+     ["durations: must be from 1e-30 to 1e+40"]),
+    ("huge position", dict(positions=np.full((5, 2), 1e308)),
+     ["positions: must be at most 1e+100"]),
     ("huge start velocity", dict(start=BoundaryState(velocity=1e308)),
-     ["start.velocity: at most 1e+100"]),
+     ["start.velocity: must be at most 1e+100"]),
     ("unknown method", dict(method="quintic"), ["method", "5455"]),
     ("boundary length", dict(start=BoundaryState(velocity=[1.0, 2.0, 3.0])),
      ["start.velocity", "2 (one per joint)"]),
@@ -94,15 +96,16 @@ def test_an_int_beyond_every_float_is_an_input_error_naming_the_field(field):
 
 OUT_OF_RANGE = [
     # (positions, limits, initial durations, words): each refused before planning
-    ([[0.0], [1e300]], Limits(1.0, 1.0, 1.0), None, ["positions: at most 1e+100", "1e+300"]),
-    ([[0.0], [1.0]], Limits(1.0, 1e-300, 1.0), None, ["limits: at least 1e-100"]),
-    ([[0.0], [1.0]], Limits(1e300, 1.0, 1.0), None, ["limits.velocity: at most 1e+100"]),
+    ([[0.0], [1e300]], Limits(1.0, 1.0, 1.0), None,
+     ["positions: must be at most 1e+100", "1e+300"]),
+    ([[0.0], [1.0]], Limits(1.0, 1e-300, 1.0), None, ["limits: must be at least 1e-100"]),
+    ([[0.0], [1.0]], Limits(1e300, 1.0, 1.0), None, ["limits.velocity: must be at most 1e+100"]),
     ([[0.0], [1e90]], Limits(1e-90, 1.0, 1.0), None,
      ["limits.velocity: joint 0 needs at least 1e+180 s", "at most 1e+40 s"]),
     ([[0.0, 0.0], [1.0, 1e60]], Limits(1e30, 1.0, [1.0, 1e-90]), None,
      ["limits.jerk: joint 1 needs at least 1e+50 s"]),
     ([[0.0], [1.0]], Limits(1.0, 1.0, 1.0), [1e50],
-     ["initial_durations: from 1e-30 to 1e+40 s"]),
+     ["initial_durations: must be from 1e-30 to 1e+40 s"]),
 ]
 
 
@@ -138,7 +141,7 @@ def test_any_scale_plans_or_is_refused_without_floating_point_warnings(
             # only the time scale can be out of range here, and the limit is named
             assert str(error).startswith("limits.") and "needs at least" in str(error), error
             return
-    assert np.isfinite(plan.total_time)
+    assert np.isfinite(plan.duration)
 
 
 def test_hostile_requests_plan_or_raise_one_input_error_naming_the_field():
@@ -152,3 +155,14 @@ def test_hostile_requests_plan_or_raise_one_input_error_naming_the_field():
                 call_api(function, kwargs)
             except InputError as error:
                 assert names_a_field(str(error)), f"{description}: {error}"
+
+
+def test_a_valid_start_state_plans_without_a_warning():
+    # with scipy 1.11, SLSQP warned "Values in x were outside bounds" on this request
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            plan_min_time([[-0.099], [0.593], [-0.539], [-0.896]], Limits(1.0, 2.0, 4.0), "5555",
+                          start=BoundaryState(velocity=-1.0))
+        except PlanningError as error:      # infeasible is an answer; a warning is not
+            assert names_a_field(str(error)), error

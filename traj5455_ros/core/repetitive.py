@@ -25,7 +25,7 @@ from .inputs import brief
 from .interpolation import check_points
 from .limits import Limits
 from .methods import JERK_AT_BOTH_ENDS, get_method
-from .timing import (TRIVIAL_SEGMENT_DURATION, Plan, TimingPoint, TimingProblem,
+from .timing import (TRIVIAL_SEGMENT_DURATION, Plan, PlanStatus, TimingPoint, TimingProblem,
                      optimize_timing, plan_min_time, single_blas_thread)
 from .trajectory import Trajectory
 
@@ -54,7 +54,7 @@ class RepetitivePlan:
     slow_down: Plan
     repetitions: int
     cycle_state: np.ndarray
-    total_time: float
+    duration: float
     compute_seconds: float
 
 
@@ -82,16 +82,16 @@ def plan_cycle(points: np.ndarray, limits: np.ndarray, method: str,
                             free_cycle_state=state_bound > 0, state_bound=state_bound)
     if not np.ptp(points, axis=0).any():
         point = TimingPoint(problem, np.full(problem.num_segments, TRIVIAL_SEGMENT_DURATION))
-        iterations, status = 0, "trivial"
+        iterations, status = 0, PlanStatus.TRIVIAL
     else:
         point, iterations, converged = optimize_timing(problem, "cycle")
-        status = "optimal" if converged else "not_converged"
+        status = PlanStatus.OPTIMAL if converged else PlanStatus.NOT_CONVERGED
     trajectory = point.trajectory()
     plan = Plan(trajectory=trajectory, durations=trajectory.durations,
-                total_time=trajectory.duration, iterations=iterations,
+                duration=trajectory.duration, iterations=iterations,
                 compute_seconds=time.perf_counter() - clock, status=status, method=spec.name,
                 cost="time", objective=point.objective)
-    return plan, rest if point.state is None else point.state
+    return plan, rest if point.cycle_state is None else point.cycle_state
 
 
 def _join(phases: dict, limits: Limits, method: str, state: np.ndarray) -> dict:
@@ -156,5 +156,5 @@ def plan_repetitive(speed_up, cycle, slow_down, repetitions: int, limits: Limits
                                         + [plans["slow_down"].trajectory])
     return RepetitivePlan(trajectory=trajectory, speed_up=plans["speed_up"], cycle=cycle_plan,
                           slow_down=plans["slow_down"], repetitions=int(repetitions),
-                          cycle_state=state, total_time=trajectory.duration,
+                          cycle_state=state, duration=trajectory.duration,
                           compute_seconds=time.perf_counter() - clock)

@@ -14,10 +14,10 @@ Interfaces (~ is the node's namespace):
 * pub ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): node state at 1 Hz.
 
 Threads: the stream is a thread of its own. While a request is open or a motion runs it
-wakes on the node's clock (``Clock.sleep_until``: simulated time too) twice per stream
-period, takes the waiting feedback messages from the subscription and, every second time,
-ticks and publishes; idle, it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an
-input wakes it. It never waits behind a callback, and hands the publication of plans and
+wakes on the node's clock (``Clock.sleep_until``: simulated time too)
+``FEEDBACK_POLLS_PER_TICK`` times per stream period, takes the waiting feedback messages
+from the subscription each time and, on the last of them, ticks and publishes; idle, it
+takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input wakes it. It never waits behind a callback, and hands the publication of plans and
 outcomes to a guard condition. Everything else (requests, services, parameters,
 diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
 must not interrupt it), ``~/plan`` beside the rest because it waits for its plan (up to
@@ -107,7 +107,11 @@ class PlannerNode(Node):
         self._wake = threading.Event()       # an input arrived: the stream may have work
         self._stream_thread = threading.Thread(target=self._stream, name="stream",
                                                args=(parameters.period,))
-        self._stream_thread.start()
+        # Started by the executor's first callback, not here: a Ctrl-C while the node is
+        # being built leaves no node to close, and a thread nobody stops would keep the
+        # interpreter from exiting.
+        self._stream_start_lock = threading.Lock()
+        self._stream_starter = self.create_timer(0.0, self._start_stream)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
@@ -116,9 +120,11 @@ class PlannerNode(Node):
 
     def close(self) -> None:
         """Stop the stream thread and the planning worker."""
-        self._streaming = False
+        with self._stream_start_lock:
+            self._streaming = False
         self._wake.set()
-        self._stream_thread.join()
+        if self._stream_thread.ident is not None:
+            self._stream_thread.join()
         self._feedback_node.destroy_node()
         self._planner.close()
 
@@ -166,6 +172,12 @@ class PlannerNode(Node):
         response.success = True
         self._publish_events()
         return response
+
+    def _start_stream(self) -> None:
+        self._stream_starter.cancel()
+        with self._stream_start_lock:
+            if self._streaming and self._stream_thread.ident is None:
+                self._stream_thread.start()
 
     def _stream(self, period: float) -> None:
         """The stream thread until ``close``: while the runtime has work, it takes the
