@@ -83,6 +83,13 @@ def feasible_step(point: TimingPoint) -> TimingPoint | None:
     problem = point.problem
     if not (problem.at_rest or problem.free_cycle_state):
         return _projected(point)
+    return scaled_onto_limits(point)
+
+
+def scaled_onto_limits(point: TimingPoint) -> TimingPoint | None:
+    """``point`` scaled uniformly onto its tightest limit (closed form when every peak
+    scales with the timing: from rest, or with a free cycle state); None if rounding
+    still leaves a peak above after a few ulps more."""
     factor = rest_scale(point.ratios)
     for _ in range(4):      # a few ulps more if rounding left the peak a hair above
         candidate = scale_timing(point, factor)

@@ -22,7 +22,7 @@ from scipy.optimize import linprog
 from scipy.sparse import eye as sparse_eye, hstack
 
 from .banded import banded_ratio_jacobian
-from .feasibility import rest_scale, scale_timing
+from .feasibility import scaled_onto_limits
 from .model import ORDERS, Run, TimingPoint, TimingProblem
 
 # Methods whose interpolation response decays along the path: a band of 20 segments
@@ -89,13 +89,7 @@ def _on_limits(point: TimingPoint) -> TimingPoint:
     """From rest: the uniformly scaled point exactly on its tightest limit."""
     if not point.problem.at_rest or point.system is None:
         return point
-    factor = rest_scale(point.ratios)
-    for _ in range(4):      # a few ulps more if rounding left the peak a hair above
-        candidate = scale_timing(point, factor)
-        if candidate.feasible:
-            return candidate
-        factor *= 1 + 1e-12
-    return point
+    return scaled_onto_limits(point) or point
 
 
 def _segment_scaling(point: TimingPoint) -> TimingPoint:
