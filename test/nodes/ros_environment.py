@@ -35,7 +35,8 @@ LOOPBACK = {
 # busy with a build; every wait polls a condition and returns as soon as it holds.
 TIMEOUT = 20.0
 # The test modules that talk over DDS, each in its own domain.
-_MODULES = ("test_planner_node", "test_gantry_node", "test_conversions", "test_spin")
+_MODULES = ("test_planner_node", "test_gantry_node", "test_conversions", "test_spin",
+            "test_joint_trajectory_controller")
 # Domains 1..100: ROS recommends at most 101 on Linux (higher ones' ports can collide
 # with the ephemeral range); 0, everyone's default, is avoided.
 _RUNS = 100 // len(_MODULES)
