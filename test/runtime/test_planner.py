@@ -54,16 +54,30 @@ class ManualExecutor(Executor):
         self.queue.clear()
 
 
+class KillableExecutor(ManualExecutor):
+    """A process worker's model: ``terminate`` ends the job it runs, and the same object
+    serves as the spare that takes over (its queue is empty again)."""
+
+    def __init__(self, automatic=True):
+        super().__init__(automatic)
+        self.terminated = 0
+
+    def terminate(self):
+        self.terminated += 1
+        self.queue.clear()
+
+
 class Simulation:
     """A planner on a simulated clock, recording every message and event."""
 
-    def __init__(self, automatic=True, **values):
+    def __init__(self, automatic=True, killable=False, **values):
         self.parameters = PlannerParameters.from_values({"worker": "thread", **values})
-        self.executor = ManualExecutor(automatic)
+        self.executor = (KillableExecutor if killable else ManualExecutor)(automatic)
         self.planner = Planner(self.parameters, PlanningWorker(lambda: self.executor))
         self.period = self.parameters.period
         self.step = 0
         self.messages, self.events, self.plans = [], [], []
+        self.plan_arrivals = []     # clock time each plan was taken
         self.feedback = None        # callable(now, last message) -> positions, or None
 
     @property
@@ -81,7 +95,9 @@ class Simulation:
 
     def collect(self):
         self.events += self.planner.take_events()
-        self.plans += self.planner.take_plans()
+        plans = self.planner.take_plans()
+        self.plans += plans
+        self.plan_arrivals += [self.now] * len(plans)
 
     def run(self, seconds):
         for _ in range(int(round(seconds / self.period))):
@@ -370,14 +386,52 @@ def test_fresh_feedback_sets_the_idle_start_and_its_absence_is_reported():
     assert_each_request_ends_once(simulation)
 
 
-def test_a_tracking_error_stops_smoothly_and_aborts():
+def reach(limits, tau):
+    """(J,) the farthest a robot at rest can be commanded to go in tau s within the limits."""
+    velocity, acceleration, jerk = limits
+    return np.minimum.reduce([velocity * tau, acceleration * tau ** 2 / 2, jerk * tau ** 3 / 6])
+
+
+def messages_after(simulation, t):
+    return [m for m in simulation.messages if m.stamp + m.time_from_start[0] > t]
+
+
+def test_a_robot_that_ignores_commands_is_held_where_it_is_after_the_abort():
+    # closed loop in simulated time: the robot stays at the start whatever it is sent
+    simulation = Simulation(publish_rate=500.0)
+    simulation.planner.feedback(JOINTS, PATH[0], simulation.now)
+    request_id = simulation.submit(PATH)
+    simulation.feedback = lambda now, message: PATH[0]
+    simulation.run_until_idle()
+    aborted = simulation.event(request_id, Outcome.ABORTED)
+    assert "tracking error" in aborted.reason
+    abort_time = aborted.time
+    after = messages_after(simulation, abort_time)
+    assert after
+    limits = simulation.parameters.limit_table
+    for message in after:
+        for offset, position in zip(message.time_from_start, message.positions):
+            tau = message.stamp + offset - abort_time
+            assert np.all(np.abs(position - PATH[0]) <= reach(limits, tau) + 1e-12)
+    final = simulation.messages[-1]
+    assert np.allclose(final.positions[-1], PATH[0], atol=1e-12)
+    assert np.all(final.velocities == 0) and np.all(final.accelerations == 0)
+    # the plan itself had gone on well past the tracking bound: a stop from the plan's
+    # state would have come to rest that far from the robot
+    before = [m for m in simulation.messages if m not in after]
+    assert np.abs(before[-1].positions[0] - PATH[0]).max() > \
+        simulation.parameters.max_tracking_error
+    assert_each_request_ends_once(simulation)
+
+
+def test_a_lagging_robot_is_stopped_from_its_measured_state_within_the_limits():
     simulation = Simulation(publish_rate=500.0, max_tracking_error=0.01)
     request_id = simulation.submit(PATH)
-    drift = []
+    measured = {}
 
     def lagging(now, message):      # the robot falls behind, more and more
-        drift.append(0.004 * now)
-        return message.positions[0] - drift[-1]
+        measured[now] = message.positions[0] - 0.004 * now
+        return measured[now]
 
     simulation.feedback = lagging
     simulation.run(1.0)
@@ -387,9 +441,17 @@ def test_a_tracking_error_stops_smoothly_and_aborts():
     aborted = simulation.event(request_id, Outcome.ABORTED)
     assert "tracking error" in aborted.reason and aborted.level is Level.ERROR
     assert simulation.outcomes(waiting)[-1] in (Outcome.CANCELLED,)
-    times, values = simulation.stream()
+    after = messages_after(simulation, aborted.time)
+    times = np.array([m.stamp + m.time_from_start[0] for m in after])
+    values = np.stack([np.array([getattr(m, name)[0] for m in after])
+                       for name in ("positions", "velocities", "accelerations")])
+    # it starts where the robot is, moving as it moves, and stops within the limits
+    robot = measured[aborted.time]
+    limits = simulation.parameters.limit_table
+    tau = times[0] - aborted.time
+    assert np.all(np.abs(values[0, 0] - robot) <= limits[0] * tau * (1 + 1e-9))
     assert_stream_within_limits(simulation, times, values)
-    assert jerk_steps(times, values[2]).max() < 0.05 * simulation.parameters.limit_table[2].min()
+    assert jerk_steps(times, values[2]).max() < 0.05 * limits[2].min()
     assert np.all(simulation.messages[-1].velocities == 0)
     assert_each_request_ends_once(simulation)
 
@@ -453,3 +515,73 @@ def test_idle_requests_that_cannot_start_are_rejected(points, words):
     (event,) = simulation.events
     assert event.outcome is Outcome.REJECTED and words in event.reason
     assert simulation.messages == []
+
+
+def test_a_cancel_during_planning_stops_the_computation_and_says_so():
+    simulation = Simulation(automatic=False, killable=True)
+    request_id = simulation.submit(PATH)
+    message = simulation.planner.cancel(simulation.now)
+    simulation.collect()
+    assert message == ("cancelled request 1 before it was planned (its planning stopped); "
+                       "nothing was moving")
+    assert simulation.executor.terminated == 1 and simulation.executor.queue == []
+    assert simulation.outcomes(request_id) == [Outcome.CANCELLED]
+    # a thread cannot be stopped: the answer says so
+    thread = Simulation(automatic=False)
+    thread.submit(PATH)
+    assert thread.planner.cancel(thread.now).endswith("(its planning finishes unused); "
+                                                      "nothing was moving")
+    # the worker is free for the next request at once
+    after = simulation.submit(DETOUR)
+    assert len(simulation.executor.queue) == 1
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    assert simulation.outcomes(after) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert_each_request_ends_once(simulation)
+
+
+@pytest.mark.parametrize("killable", [True, False])
+def test_requests_behind_a_long_plan_all_get_an_outcome(killable):
+    simulation = Simulation(automatic=False, killable=killable)
+    long = simulation.submit(PATH)          # its plan does not finish while the others come
+    later = []
+    for positions in (DETOUR, ONWARD, PATH[::-1], DETOUR[::-1], ONWARD):
+        later.append(simulation.submit(positions))
+        simulation.tick()
+    if killable:
+        # each newer request stopped the running plan and took its place
+        assert simulation.executor.terminated == 5
+        assert simulation.outcomes(long) == [Outcome.SUPERSEDED]
+    for request_id in later[:-1]:
+        assert simulation.outcomes(request_id) == [Outcome.SUPERSEDED]
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    if not killable:
+        assert simulation.outcomes(long) == [Outcome.PLANNED, Outcome.SUPERSEDED]
+    assert simulation.outcomes(later[-1]) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert np.allclose(simulation.messages[-1].positions[-1], ONWARD[-1], atol=1e-12)
+    assert_each_request_ends_once(simulation)
+
+
+def test_a_plan_beyond_max_compute_time_is_abandoned_and_rejected():
+    simulation = Simulation(automatic=False, killable=True, max_compute_time=0.5)
+    slow = simulation.submit(PATH)
+    simulation.run(0.5)
+    assert simulation.outcomes(slow) == []
+    simulation.run(0.02)
+    rejected = simulation.event(slow, Outcome.REJECTED)
+    assert rejected.reason.startswith("max_compute_time: still planning after 0.5 s; abandoned")
+    assert simulation.executor.terminated == 1
+    quick = simulation.submit(DETOUR)
+    assert len(simulation.executor.queue) == 1      # started at once
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    assert simulation.outcomes(quick) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert_each_request_ends_once(simulation)
+
+
+def test_close_stops_a_running_plan():
+    simulation = Simulation(automatic=False, killable=True)
+    simulation.submit(PATH)
+    simulation.planner.close()
+    assert simulation.executor.terminated == 1

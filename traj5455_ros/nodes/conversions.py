@@ -1,6 +1,8 @@
 """Messages ↔ the runtime's plain data, and parameter specs ↔ ROS parameter declarations.
 
-Shared by the nodes; the only knowledge of message fields outside the node classes.
+Shared by the nodes, both ways: the planner reads requests and writes outcomes,
+``send_via_points`` writes requests and reads outcomes. The only knowledge of message
+fields outside the node classes (the gantry's own messages are ``gantry_conversions``).
 Clock times: the runtime counts seconds from an epoch (the node's start), which keeps
 float precision at the nanosecond level that seconds since 1970 would lose.
 """
@@ -15,15 +17,23 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from ..common.parameter_schema import ParameterSpec
 from ..runtime.outcome import Level, OutcomeEvent
-from ..runtime.parameters import ParameterSpec
 from ..runtime.request import PointData, RequestData
 from ..runtime.stream import Setpoints
 
 NANOSECONDS = 1_000_000_000
+
+# Requests (~/via_points) are events, not states: a burst must arrive whole. Reliable, and
+# deep enough on both ends for this many requests published before the planner's executor
+# gets to them (a writer's KEEP_LAST history drops its oldest unacknowledged sample too).
+REQUEST_QUEUE_DEPTH = 100
+REQUEST_QOS = QoSProfile(depth=REQUEST_QUEUE_DEPTH, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE)
 
 _LEVELS = {Level.OK: DiagnosticStatus.OK, Level.WARN: DiagnosticStatus.WARN,
            Level.ERROR: DiagnosticStatus.ERROR}
@@ -65,6 +75,19 @@ def request_data(message: JointTrajectory) -> RequestData:
               for point in message.points))
 
 
+def request_message(data: RequestData) -> JointTrajectory:
+    """The JointTrajectory that ``request_data`` reads back as ``data``."""
+    message = JointTrajectory()
+    message.joint_names = list(data.joint_names)
+    message.points = [
+        JointTrajectoryPoint(positions=[float(v) for v in point.positions],
+                             velocities=[float(v) for v in point.velocities],
+                             accelerations=[float(v) for v in point.accelerations],
+                             time_from_start=duration_msg(point.time_from_start))
+        for point in data.points]
+    return message
+
+
 def joint_trajectory(setpoints: Setpoints, clock: ClockEpoch) -> JointTrajectory:
     """The stream or plan message: header.stamp = setpoints.stamp, one point per sample."""
     message = JointTrajectory()
@@ -80,8 +103,13 @@ def joint_trajectory(setpoints: Setpoints, clock: ClockEpoch) -> JointTrajectory
     return message
 
 
-def joint_state_values(message: JointState) -> tuple[list[str], list[float]]:
-    return list(message.name), list(message.position)
+def joint_state_values(message: JointState, clock: ClockEpoch
+                       ) -> tuple[list[str], list[float], float | None]:
+    """Names, positions, and the stamp in runtime seconds (None when unset: zero)."""
+    stamp = message.header.stamp
+    nanoseconds = stamp.sec * NANOSECONDS + stamp.nanosec
+    return (list(message.name), list(message.position),
+            clock.seconds(nanoseconds) if nanoseconds else None)
 
 
 def diagnostic_status(level: Level, name: str, message: str,
@@ -97,6 +125,11 @@ def outcome_status(event: OutcomeEvent, name: str) -> DiagnosticStatus:
     if event.reason:
         values["reason"] = event.reason
     return diagnostic_status(event.level, name, event.outcome.value, values)
+
+
+def outcome_fields(status: DiagnosticStatus) -> tuple[str, dict[str, str]]:
+    """The outcome word and the key/values of a planner's ~/outcome message."""
+    return status.message, {pair.key: pair.value for pair in status.values}
 
 
 def diagnostic_array(statuses: Iterable[DiagnosticStatus], stamp: Time) -> DiagnosticArray:

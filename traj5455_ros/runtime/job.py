@@ -28,10 +28,10 @@ from ..core.boundary import BoundaryState
 from ..core.errors import InfeasibleError, PlanningError
 from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
-from ..core.optimization import FEASIBILITY_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.timing import GIVEN_TIMING_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.stop import plan_stop
 from ..core.trajectory import Trajectory
 from .bounds import PlanBounds
-from .stop import plan_stop
 from .stream import Setpoints, sample_segments
 from .timeline import MOTION, STOP, Segment
 
@@ -134,7 +134,7 @@ def sample_motion(motion: PlannedMotion, joint_names, period: float) -> Setpoint
 def _user_timing(job: PlanningJob) -> Trajectory:
     trajectory = interpolate(job.positions, job.durations, job.method, job.start, job.end)
     ratios = trajectory.peaks().as_array() / job.limits
-    if ratios.max() > 1 + FEASIBILITY_TOLERANCE:
+    if ratios.max() > 1 + GIVEN_TIMING_TOLERANCE:
         order, joint = np.unravel_index(np.argmax(ratios), ratios.shape)
         name = QUANTITIES[order]
         raise InfeasibleError(
@@ -163,13 +163,13 @@ def _plan_motion(job: PlanningJob) -> PlannedMotion:
                 raise
             stop = plan_stop(np.vstack([job.positions[0], job.start.derivatives(
                 len(job.joint_names), "start")]), job.limits)
-            rest = stop.state(stop.duration)[0]
+            rest = stop.kinematics(stop.duration)[0]
             pieces.append((STOP, stop))
             plan = _minimum_time(job, np.vstack([rest, job.positions[1:]]), BoundaryState())
             splice = VIA_STOP
         trajectory, iterations, status = plan.trajectory, plan.iterations, plan.status
     pieces.append((MOTION, trajectory))
-    final = trajectory.state(trajectory.duration)
+    final = trajectory.kinematics(trajectory.duration)
     if np.any(final[1:]):
         try:
             end_stop = plan_stop(final, job.limits)

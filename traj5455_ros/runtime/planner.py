@@ -28,7 +28,10 @@ from functools import partial
 
 import numpy as np
 
-from ..core.errors import InfeasibleError, PlanningError
+from ..common.parameter_schema import ParameterError
+from ..core.errors import InfeasibleError, InputError, PlanningError
+from ..core.limits import QUANTITIES
+from ..core.stop import first_stop, hold, plan_stop
 from .bounds import PlanBounds
 from .job import VIA_STOP, motion_segments
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
@@ -36,9 +39,8 @@ from .parameters import SPLICE_METHODS, PlannerParameters
 from .request import Request, RequestData, validate_request, via_point_request
 from .splice import (LAST_COMMAND, MAX_ATTEMPTS, REQUEST, RUNNING_PLAN, SpliceLead,
                      planning_job, start_state)
-from .stop import first_stop, hold, plan_stop
 from .stream import Setpoints, StreamSchedule, grid_time_at_or_after, plan_message
-from .supervision import Supervisor
+from .supervision import Supervisor, measurement_time
 from .timeline import STOP, Segment, Timeline
 from .worker import Finished, PlanningWorker, make_executor
 
@@ -99,6 +101,7 @@ class Planner:
         self._plans: list[Setpoints] = []
         self._ended: OrderedDict[int, OutcomeEvent] = OrderedDict()
         self._next_id = 1
+        self._newest_checked = 0     # newest request that passed its checks
         self._last_compute: float | None = None
 
     @property
@@ -112,13 +115,26 @@ class Planner:
         leaving the current motion and any request being planned untouched."""
         with self._lock:
             request_id = self._receive()
-            try:
-                request = self._validate(data)
-            except PlanningError as error:
-                self._record(request_id, Outcome.REJECTED, str(error), now)
-                return request_id
-            self._plan(request_id, request, now, attempt=0)
-            return request_id
+            parameters = self._parameters
+        # checked outside the lock: thousands of points take tens of milliseconds, which
+        # neither the stream nor other requests wait for
+        try:
+            request, error = self._validate(data, parameters), None
+        except InputError as rejection:
+            request, error = None, str(rejection)
+        with self._lock:
+            if not self._log.is_open(request_id):
+                pass                    # a cancel or an abort ended it meanwhile
+            elif error is not None:
+                self._record(request_id, Outcome.REJECTED, error, now)
+            elif request_id < self._newest_checked:
+                self._record(request_id, Outcome.SUPERSEDED,
+                             f"request {self._newest_checked} arrived while it was checked",
+                             now)
+            else:
+                self._newest_checked = request_id
+                self._plan(request_id, request, now, attempt=0)
+        return request_id
 
     def plan_via_points(self, now: float) -> int:
         """Accept the request of the via_points parameter (the ~/plan service)."""
@@ -130,16 +146,13 @@ class Planner:
                              "via_points: empty; set the parameter to N x J values "
                              "(row-major, joint_names order)", now)
                 return request_id
-            return self.submit(via_point_request(rows, self._parameters.joint_names), now)
+            data = via_point_request(rows, self._parameters.joint_names)
+        return self.submit(data, now)
 
     def cancel(self, now: float) -> str:
         """Stop smoothly (jerk-continuous, within the limits); returns what happens."""
         with self._lock:
-            discarded = self._worker.discard()
-            for request_id in discarded:
-                self._requests.pop(request_id, None)
-                self._record(request_id, Outcome.CANCELLED, "cancelled before it was planned",
-                             now)
+            discarded = self._discard_planning(now)
             if not self._timeline.is_moving(now):
                 if not discarded:
                     return "nothing was moving"
@@ -148,32 +161,46 @@ class Planner:
                            else "its planning finishes unused")
                 return f"cancelled request {ids} before it was planned ({stopped}); " \
                        f"nothing was moving"
-            _, at_rest = self._stop(now)
+            earliest = max(now + self._lead.lead(), self._stream.committed_time)
+            version, timeline = self._timeline.version, self._timeline.snapshot()
+        # the stop is searched outside the lock (a scan of durations: tens of ms on a busy
+        # machine, which the stream must not wait for), from a time far enough ahead that
+        # the stream has not sent it by then
+        found = self._first_stop(timeline, earliest)
+        with self._lock:
+            if self._timeline.version != version or found[0] < self._stream.committed_time:
+                # the motion changed meanwhile, or the search outlasted its lead
+                found = self._first_stop(self._timeline,
+                                         max(now, self._stream.committed_time))
+            self._discard_planning(now)        # what arrived meanwhile
+            at_rest = self._splice_stop(*found)
             for request_id in self._log.open_ids():
                 self._record(request_id, Outcome.CANCELLED,
                              f"cancelled: at rest in {at_rest - now:.3g} s", now,
                              {"at_rest_time": self._label(at_rest)})
             return f"stopping: at rest in {at_rest - now:.3g} s"
 
-    def feedback(self, names, positions, now: float) -> None:
-        """A measured joint state (names, positions); PlanningError if unusable."""
+    def feedback(self, names, positions, now: float, stamp: float | None = None) -> None:
+        """A measured joint state (names, positions) for clock time ``stamp`` (None:
+        unstamped), arriving ``now``; FeedbackError if unusable."""
         with self._lock:
-            segment = self._timeline.segment_at(now)
+            measured = measurement_time(stamp, now)
+            segment = self._timeline.segment_at(measured)
             tracked = segment is not None and segment.request_id is not None \
                 and self._log.is_open(segment.request_id)
-            commanded = segment.state(now)[0] if tracked else None
-            before, age = self._supervisor.measured(now), self._supervisor.age(now)
-            self._supervisor.record(names, positions, now, commanded)
+            commanded = segment.state(measured)[0] if tracked else None
+            before, interval = self._supervisor.measured(now), self._supervisor.age(measured)
+            self._supervisor.record(names, positions, measured, commanded)
             # the measured velocity, for a stop that starts where the robot is
-            self._measured_velocity = None if before is None or not age else \
-                (self._supervisor.measured(now) - before) / age
+            self._measured_velocity = None if before is None or not interval or interval < 0 \
+                else (self._supervisor.measured(now) - before) / interval
 
     def update_parameters(self, parameters: PlannerParameters) -> None:
         """New values for later requests (joint_names and publish_rate are fixed)."""
         with self._lock:
             if (parameters.joint_names != self._parameters.joint_names
                     or parameters.publish_rate != self._parameters.publish_rate):
-                raise PlanningError("joint_names, publish_rate: fixed after start-up")
+                raise ParameterError("joint_names, publish_rate: fixed after start-up")
             self._parameters = parameters
             self._stream.window_size = parameters.window_size
             self._lead.window_size = parameters.window_size
@@ -198,6 +225,13 @@ class Planner:
             return [] if message is None else [message]
 
     # ---- outputs ------------------------------------------------------------------------
+
+    def needs_ticks(self, now: float) -> bool:
+        """False while ``tick`` has nothing to do until the next input: no request open,
+        nothing planning, moving or left to stream."""
+        with self._lock:
+            return bool(self._log.open_ids()) or self._worker.busy \
+                or self._timeline.is_moving(now) or self._stream.pending(self._timeline)
 
     def has_news(self) -> bool:
         """True when events or plans wait to be taken."""
@@ -273,19 +307,20 @@ class Planner:
                 self._ended.popitem(last=False)
             self._planning_ended.notify_all()
 
-    def _validate(self, data: RequestData) -> Request:
+    @staticmethod
+    def _validate(data: RequestData, parameters: PlannerParameters) -> Request:
         """The request checked field by field and against the bounds, or PlanningError."""
-        bounds = PlanBounds.of(self._parameters)
+        bounds = PlanBounds.of(parameters)
+        if not isinstance(data, RequestData):
+            raise PlanningError(f"request: must be a RequestData, got {type(data).__name__}")
         bounds.check_point_count(len(data.points))
-        request = validate_request(data, self._parameters.joint_names,
-                                   self._parameters.limit_table)
+        request = validate_request(data, parameters.joint_names, parameters.limit_table)
         if request.times is not None:
             bounds.check_duration(float(request.times[-1]),
                                   f"points[{request.num_points - 1}].time_from_start",
                                   "the given timing takes")
         else:
-            bounds.check_positions(request.positions, self._parameters.limit_table[0],
-                                   "points")
+            bounds.check_positions(request.positions, parameters.limit_table[0], "points")
         return request
 
     def _plan(self, request_id: int, request: Request, now: float, attempt: int) -> None:
@@ -323,7 +358,7 @@ class Planner:
             "compute_time": f"{result.compute_seconds:.4g}", "iterations": str(motion.iterations),
             "status": motion.status, "start": job.start_source, "splice": motion.splice,
             **{f"peak_{name}": _numbers(peak) for name, peak in
-               zip(("velocity", "acceleration", "jerk"), motion.peaks())},
+               zip(QUANTITIES, motion.peaks())},
         }
         reason, level = self._planned_reason(job.start_source, motion.splice)
         if finished.superseded:
@@ -391,17 +426,30 @@ class Planner:
             if not self._log.is_open(request_id):
                 del self._taken_over[request_id]
 
-    def _stop(self, now: float) -> tuple[float, float]:
-        """Splice the earliest stop within the limits; returns (its start, when at rest)."""
-        earliest = max(now, self._stream.committed_time)
-        end = self._timeline.end_time
-        times = list(np.arange(earliest, end, self._parameters.period)) + [end]
-        stop_time, stop = first_stop(self._timeline.state, times,
-                                     self._parameters.limit_table)
+    def _discard_planning(self, now: float) -> list[int]:
+        """Cancel the requests being planned or waiting; returns their ids."""
+        discarded = self._worker.discard()
+        for request_id in discarded:
+            self._requests.pop(request_id, None)
+            self._record(request_id, Outcome.CANCELLED, "cancelled before it was planned", now)
+        return discarded
+
+    def _first_stop(self, timeline: Timeline, earliest: float):
+        """(start, stop or None) of the first stop within the limits from ``earliest`` on
+        the grid along ``timeline``'s motion (its end, at rest, always works)."""
+        period = self._parameters.period
+        end = timeline.end_time
+        start = grid_time_at_or_after(earliest, period)
+        times = list(np.arange(start, end, period)) + [end]
+        return first_stop(timeline.state, times, self._parameters.limit_table)
+
+    def _splice_stop(self, stop_time: float, stop) -> float:
+        """Run ``stop`` (None: the motion is at rest there) from ``stop_time``; returns
+        when at rest."""
         segments = [] if stop is None else [Segment(stop, stop_time, None, STOP)]
         self._timeline.splice(stop_time, segments)
         self._supervisor.clear_tracking()
-        return stop_time, self._timeline.end_time
+        return self._timeline.end_time
 
     def _stop_where_measured(self, now: float) -> float:
         """Splice, at ``now``, a stop from the measured state (the robot does not follow

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 import queue
 import signal
 import threading
@@ -34,7 +35,7 @@ from typing import Callable
 from ..core.errors import PlanningError
 from .job import JobResult, PlanningJob, run_job
 
-_JOIN_SECONDS = 1.0     # a killed process is reaped within this
+_NICENESS = 5      # the planner process's priority below the node's
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,8 @@ def _serve(connection) -> None:
     # Ctrl-C reaches the whole process group: the parent ends this process, so it must
     # not die on its own with a KeyboardInterrupt traceback.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # below the node: on a busy machine the stream's timer must get the CPU first
+    os.nice(_NICENESS)
     while True:
         try:
             fn, args, kwargs = connection.recv()
@@ -129,15 +132,15 @@ class ProcessExecutor(Executor):
         for future in futures:
             if future.set_running_or_notify_cancel():
                 future.set_exception(BrokenExecutor("planner process: ended"))
+        self._process.join()
+        self._connection.close()
 
     def terminate(self) -> None:
-        """Kill the process now; its futures fail with BrokenExecutor (unless cancelled)."""
+        """Kill the process now; its futures fail with BrokenExecutor (unless cancelled).
+        The reader thread reaps it, so this does not wait."""
         with self._lock:
             self._ended = True
         self._process.kill()
-        self._process.join(_JOIN_SECONDS)
-        self._reader.join(_JOIN_SECONDS)
-        self._connection.close()
 
     def shutdown(self, wait=True, *, cancel_futures=False) -> None:
         self.terminate()
@@ -307,5 +310,10 @@ class PlanningWorker:
             future = self._executor.submit(self._run, job)
         except BrokenExecutor:
             self._replace_executor()
-            future = self._executor.submit(self._run, job)
+            try:
+                future = self._executor.submit(self._run, job)
+            except BrokenExecutor as error:     # the fresh one died as well
+                self._ready.append(Finished(request_id, None, f"planning failed: {error}",
+                                            request_id < self._newest))
+                return
         self._running = (request_id, future, now)
