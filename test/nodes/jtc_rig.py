@@ -33,8 +33,8 @@ from node_processes import NodeProcesses
 from ros_environment import Session, wait_for
 from traj5455_ros.nodes.conversions import duration_seconds
 from traj5455_ros.nodes.gantry_conversions import outcome_fields, request_message
-from traj5455_ros.runtime.case_file import load_case_file
-from traj5455_ros.runtime.case_request import case_request
+from traj5455_ros.cases.case_file import load_case_file
+from traj5455_ros.cases.case_request import case_request
 
 JOINTS = ("x", "y", "z")
 UPDATE_RATE = 200.0                 # Hz, controller_manager
