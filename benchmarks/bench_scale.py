@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from traj5455_ros.core import Limits, check_limits, plan_min_time
+from traj5455_ros.core import Limits, peak_ratios, plan_min_time
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingProblem, optimize_timing, single_blas_thread
@@ -76,15 +76,15 @@ def main() -> None:
             plan = plan_min_time(points, limits, args.method)
             ours = time.perf_counter() - began
             first = first or (size, ours)
-            row = f"{size:>5} {ours:>8.2f} {plan.iterations:>5} {plan.total_time:>9.3f} "
+            row = f"{size:>5} {ours:>8.2f} {plan.iterations:>5} {plan.duration:>9.3f} "
             if size <= args.reference_up_to:
                 seconds, objective = reference(points, limits, args.method)
-                row += f"{seconds:>8.2f} {plan.total_time / objective:>9.6f} "
+                row += f"{seconds:>8.2f} {plan.duration / objective:>9.6f} "
             else:
                 row += f"{'-':>8} {'-':>9} "
             topp = toppra_seconds(points, limits)
             row += (f"{topp:>9.3f} {ours / topp:>8.2f} " if topp else f"{'-':>9} {'-':>8} ")
-            row += f"{check_limits(plan.trajectory, limits).max():>9.6f}"
+            row += f"{peak_ratios(plan.trajectory, limits).max():>9.6f}"
             print(row, flush=True)
     print(f"\ntime(N) / time({first[0]}) follows from the 'ours s' column.")
 

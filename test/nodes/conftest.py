@@ -1,8 +1,9 @@
 """The rclpy tests skip where rclpy is missing; with ``TRAJ5455_REQUIRE_ROS=1`` (CI sets it)
 that, or any skipped node test, fails the run instead, so a green CI means they ran.
 
-The one skip allowed then is the launch test's (marked ``launch``) where ros2launch is not
-installed: the PyPI wheels do not carry it.
+The skips allowed then are those of what the PyPI wheels do not carry: the launch test's
+(marked ``launch``) where ros2launch is not installed, and the action test module's where
+control_msgs is not.
 """
 
 import importlib.util
@@ -12,6 +13,8 @@ import pytest
 
 REQUIRED = os.environ.get("TRAJ5455_REQUIRE_ROS") == "1"
 _LAUNCH_INSTALLED = importlib.util.find_spec("ros2launch") is not None
+# test modules needing a package the wheels do not carry (they skip themselves without it)
+_OPTIONAL_PACKAGE = {"test_follow_joint_trajectory.py": "control_msgs"}
 _unexpected_skips: list[str] = []
 _ran: list[str] = []
 
@@ -30,7 +33,9 @@ def _reason(report) -> str:
 
 # A conftest's collection and test hooks see only the files under its folder: test/nodes.
 def pytest_collectreport(report):
-    if report.skipped:
+    package = _OPTIONAL_PACKAGE.get(os.path.basename(report.nodeid))
+    allowed = package is not None and importlib.util.find_spec(package) is None
+    if report.skipped and not allowed:
         _unexpected_skips.append(f"{report.nodeid}: {_reason(report)}")
 
 

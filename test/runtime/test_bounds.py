@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from random_paths import millimetre_walks
 from test_planner import PATH, Simulation, assert_each_request_ends_once
 from traj5455_ros.core import Limits, plan_min_time
 from traj5455_ros.runtime import job as job_module
@@ -40,6 +41,9 @@ EXTREMES = [
      "points: 5000 via points, beyond max_via_points 1000"),
     (points([[0, 0, 0], [1e4, 0, 0]]), {"max_duration": 1e6},
      "would hold 4444446 points, beyond max_planned_trajectory_points 100000"),
+    # malformed, during a long plan: rejected as fast (issue 14: 52.8 s behind a plan)
+    (points([[0, float("nan"), 0], [0.1, 0, 0]]), {},
+     "points[0].positions: must be finite (found NaN or inf)"),
     (points([[0, 0, 0], [0.1, 0, 0]], [0.0, 2000.0]), {"publish_rate": 1000.0,
                                                         "max_duration": 1e4},
      "at 1000 Hz would hold 2000002 points, beyond max_planned_trajectory_points"),
@@ -104,23 +108,12 @@ def test_running_out_of_memory_names_the_points(monkeypatch):
                             "(max_via_points 1000)")
 
 
-@st.composite
-def paths(draw):
-    count = draw(st.integers(2, 6))
-    steps = draw(st.lists(st.lists(st.integers(-300, 300), min_size=2, max_size=2),
-                          min_size=count - 1, max_size=count - 1))
-    positions = np.vstack([np.zeros(2), np.cumsum(steps, axis=0) / 1000])
-    if np.ptp(positions, axis=0).max() < 1e-3:
-        positions[-1] += 0.05
-    return positions
-
-
 @settings(max_examples=15)
-@given(paths(), st.sampled_from(["5455", "5555"]))
+@given(millimetre_walks(2, (2, 6), 300), st.sampled_from(["5455", "5555"]))
 def test_the_lower_bound_never_exceeds_the_minimum_time(positions, method):
     limits = Limits(velocity=np.array([0.225, 0.4]), acceleration=2.4, jerk=2.4)
     plan = plan_min_time(positions, limits, method)
-    assert minimum_duration(positions, limits.velocity) <= plan.total_time * (1 + 1e-9)
+    assert minimum_duration(positions, limits.velocity) <= plan.duration * (1 + 1e-9)
     # and the bound is not vacuous: a single move at full speed is never faster
     lone = np.abs(np.diff(positions, axis=0)) / limits.velocity
     assert minimum_duration(positions, limits.velocity) >= lone.max() * (1 - 1e-12)
@@ -135,3 +128,19 @@ def test_the_sample_count_bounds_the_samples_the_worker_makes(rate):
     result = job_module.run_job(planning_job(1, request, start, parameters))
     count = PlanBounds.of(parameters).sample_count(result.motion.duration)
     assert len(result.samples.time_from_start) in (count - 1, count)
+
+
+def test_a_thread_worker_is_stopped_by_the_optimizer_at_max_compute_time():
+    # a thread cannot be killed: the optimizer itself abandons the plan at the deadline
+    from traj5455_ros.runtime.planner import Planner
+    from traj5455_ros.runtime.worker import PlanningWorker
+    from traj5455_ros.simulation.closed_loop import InlineExecutor
+    parameters = PlannerParameters.from_values({"worker": "thread", "max_compute_time": 0.001})
+    planner = Planner(parameters, PlanningWorker(InlineExecutor))
+    walk = np.cumsum(np.random.default_rng(0).uniform(-0.05, 0.05, (60, 3)), axis=0)
+    request_id = planner.submit(RequestData(JOINTS, points(walk.tolist())), 0.0)
+    planner.tick(0.01)
+    (event,) = [e for e in planner.take_events() if e.request_id == request_id]
+    assert event.outcome is Outcome.REJECTED
+    assert event.reason.startswith("max_compute_time: planning took longer than 0.001 s")
+    planner.close()

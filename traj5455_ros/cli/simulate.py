@@ -5,19 +5,21 @@ from __future__ import annotations
 
 import argparse
 
+from traj5455_ros.cases.case_file import load_case_file
 from traj5455_ros.simulation.closed_loop import SETTLE_TIME
 from traj5455_ros.simulation.method_comparison import simulate_methods
 
 from .arguments import (GANTRY_CONFIG, PLANNER_CONFIG, add_comparison_arguments, joint_to_plot,
-                        node_file_setup, via_point_case)
+                        node_file_setup)
 from .errors import no_method_completed
 from .output import print_report
 from .plotting import plot_simulation
 from .tables import simulation_document, simulation_table
 
 DESCRIPTION = f"""\
-Run a via-point case in closed loop, once per method: the planner runtime plans it for
-minimum time and streams it at its publish_rate, the simulated gantry (a second-order
+Run a via-point case in closed loop, once per method (a repetitive case runs as the
+planner's repetitive task): the planner runtime plans it for minimum time and streams it
+at its publish_rate, the simulated gantry (a second-order
 servo per axis carrying a lightly damped end-effector mode) follows at its state_rate
 and feeds its position back, all in simulated time. Prints per method: execution time,
 RMS and peak end-effector acceleration during the motion (Euclidean norm over the axes),
@@ -50,7 +52,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = via_point_case(args.case)
+    case = load_case_file(args.case)
     joint = joint_to_plot(args, case)
     setup = node_file_setup(case, args.planner_config, args.gantry_config)
     results = simulate_methods(case, args.methods, setup)

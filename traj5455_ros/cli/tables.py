@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from traj5455_ros.cases.case_file import Case
+from traj5455_ros.cases.case_file import Case, RepetitiveCase
 from traj5455_ros.core.comparison import MethodResult
 from traj5455_ros.core.limits import QUANTITIES
 from traj5455_ros.simulation.case_simulation import CaseSetup
@@ -16,7 +16,7 @@ from .output import format_table, quantity_unit
 
 # (label, with {acc}, {acc_integral} or {jerk} for the units; value; format)
 COMPARISON_ROWS = (
-    ("execution time [s]", lambda m: m.execution_time, "{:.3f}"),
+    ("execution time [s]", lambda m: m.duration, "{:.3f}"),
     ("RMS acc. [{acc}]", lambda m: m.rms_acceleration, "{:.4f}"),
     ("∫acc² [{acc_integral}]", lambda m: m.acceleration_integral, "{:.4f}"),
     ("peak jerk [{jerk}]", lambda m: m.peak_jerk, "{:.3f}"),
@@ -60,14 +60,14 @@ def comparison_document(case: Case, results: list[MethodResult]) -> dict:
             entries.append(result.metrics.as_dict() | {
                 "durations": result.plan.durations,
                 "compute_seconds": result.plan.compute_seconds,
-                "iterations": result.plan.iterations, "status": result.plan.status})
+                "iterations": result.plan.iterations, "status": result.plan.status.value})
     return {"case": case.name, "joint_names": list(case.joint_names), "units": case.units,
             "results": entries}
 
 
 # (label with a {unit} slot, order of that unit, value of the metrics, format)
 SIMULATION_ROWS = (
-    ("execution time [s]", None, lambda m: m.execution_time, "{:.3f}"),
+    ("execution time [s]", None, lambda m: m.duration, "{:.3f}"),
     ("RMS acc. [{unit}]", 2, lambda m: m.rms_acceleration, "{:.4f}"),
     ("peak acc. [{unit}]", 2, lambda m: m.peak_acceleration, "{:.4f}"),
     (f"residual vib. [{{unit}}] ({SETTLE_TIME:g} s)", 2, lambda m: m.residual_vibration,
@@ -92,9 +92,17 @@ def setup_line(setup: CaseSetup) -> str:
             f"{values(gantry.mode_damping)} on {', '.join(flexible) or 'no axis'}")
 
 
-def simulation_table(case: Case, results: list[SimulationResult], setup: CaseSetup) -> str:
+def _case_words(case: Case | RepetitiveCase) -> str:
+    if isinstance(case, RepetitiveCase):
+        return (f"speed-up, {case.repetitions} x a cycle of {len(case.cycle)} via points, "
+                f"slow-down")
+    return f"{len(case.positions)} via points"
+
+
+def simulation_table(case: Case | RepetitiveCase, results: list[SimulationResult],
+                     setup: CaseSetup) -> str:
     """A row per figure, a column per method, then any failures."""
-    header = [f"{case.name} ({len(case.positions)} via points)"] + [r.method for r in results]
+    header = [f"{case.name} ({_case_words(case)})"] + [r.method for r in results]
     rows = [[label.format(unit=quantity_unit(case.units, order)) if order is not None
              else label]
             + [fmt.format(value(r.metrics)) if r.metrics else "n/a" for r in results]

@@ -7,21 +7,29 @@ Interfaces (~ is the node's namespace):
 * sub ``<feedback_topic>`` (sensor_msgs/JointState, sensor-data QoS): feedback, judged
   at its ``header.stamp``;
 * srv ``~/plan`` (std_srvs/Trigger): plan and run the ``via_points`` parameter;
-* srv ``~/cancel`` (std_srvs/Trigger): smooth stop;
+* srv ``~/run_cycle`` (std_srvs/Trigger): plan and run the repetitive task of the
+  ``cycle_*`` parameters (``runtime/cycle.py``);
+* srv ``~/cancel`` (std_srvs/Trigger): smooth stop (during a repetitive task: its
+  slow-down from the next junction);
+* action ``~/follow_joint_trajectory`` (control_msgs/FollowJointTrajectory), when
+  control_msgs is installed (``follow_joint_trajectory.py``);
 * pub ``~/joint_trajectory`` (JointTrajectory): the stream, every 1/publish_rate s;
 * pub ``~/planned_trajectory`` (JointTrajectory, transient local, depth 1): each plan;
 * pub ``~/outcome`` (diagnostic_msgs/DiagnosticStatus): request outcomes;
 * pub ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): node state at 1 Hz.
 
 Threads: the stream is a thread of its own. While a request is open or a motion runs it
-wakes on the node's clock (``Clock.sleep_until``: simulated time too) twice per stream
-period, takes the waiting feedback messages from the subscription and, every second time,
-ticks and publishes; idle, it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an
-input wakes it. It never waits behind a callback, and hands the publication of plans and
+wakes on the node's clock (``Clock.sleep_until``: simulated time too)
+``FEEDBACK_POLLS_PER_TICK`` times per stream period, takes the waiting feedback messages
+from the subscription each time and, on the last of them, ticks and publishes; idle, it
+takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input wakes it. It never waits behind a callback, and hands the publication of plans and
 outcomes to a guard condition. Everything else (requests, services, parameters,
 diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
-must not interrupt it), ``~/plan`` beside the rest because it waits for its plan (up to
-``PLAN_SERVICE_TIMEOUT`` s). Why (``benchmarks/bench_node_timing.py``, the 2-core machine,
+must not interrupt it), ``~/plan`` and ``~/run_cycle`` beside the rest because they wait
+for their plan (up to ``PLAN_SERVICE_TIMEOUT`` s). The action server's goal, cancel and
+feedback callbacks share a group of their own; the feedback it checks goal tolerances on
+is queued by the stream thread and checked on the action's timer
+(``follow_joint_trajectory.py``), so a goal never slows the stream. Why (``benchmarks/bench_node_timing.py``, the 2-core machine,
 gantry and a subscriber running): every executor wake-up costs hundreds of microseconds of
 rclpy's Python, so 200 Hz feedback and a 100 Hz stream timer as callbacks used 18-26 % of a
 core idle and queued the stream's ticks behind feedback. Planning itself runs in the worker
@@ -51,7 +59,14 @@ from ..core.errors import FeedbackError
 from ..runtime.outcome import Outcome
 from ..runtime.parameters import PLANNER_PARAMETERS, PlannerParameters
 from ..runtime.planner import Planner
+from ..runtime.supervision import measurement_time
 from . import conversions, spin
+
+try:        # control_msgs is not among the pip wheels: the action is optional
+    from .follow_joint_trajectory import FollowJointTrajectoryServer
+except ImportError as missing:
+    FollowJointTrajectoryServer = None
+    _ACTION_MISSING = str(missing)
 
 NODE_NAME = "traj5455_planner"
 PLAN_SERVICE_TIMEOUT = 30.0     # s a ~/plan call waits for its plan
@@ -97,6 +112,9 @@ class PlannerNode(Node):
         # ~/plan waits for its plan: beside the other callbacks, not in front of them
         self.create_service(Trigger, "~/plan", self._on_plan,
                             callback_group=MutuallyExclusiveCallbackGroup())
+        # ~/run_cycle waits for its plan too
+        self.create_service(Trigger, "~/run_cycle", self._on_run_cycle,
+                            callback_group=MutuallyExclusiveCallbackGroup())
         self.create_service(Trigger, "~/cancel", self._on_cancel)
         # plans (thousands of points) and events are published off the stream's thread
         self._publication = self.create_guard_condition(self._publish_events)
@@ -107,7 +125,17 @@ class PlannerNode(Node):
         self._wake = threading.Event()       # an input arrived: the stream may have work
         self._stream_thread = threading.Thread(target=self._stream, name="stream",
                                                args=(parameters.period,))
-        self._stream_thread.start()
+        # Started by the executor's first callback, not here: a Ctrl-C while the node is
+        # being built leaves no node to close, and a thread nobody stops would keep the
+        # interpreter from exiting.
+        self._stream_start_lock = threading.Lock()
+        self._stream_starter = self.create_timer(0.0, self._start_stream)
+        self._follow = None
+        if FollowJointTrajectoryServer is None:
+            self.get_logger().warning(f"~/follow_joint_trajectory is off: {_ACTION_MISSING}")
+        else:
+            self._follow = FollowJointTrajectoryServer(self, self._planner, self._epoch,
+                                                       on_input=self._on_action_input)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
@@ -115,11 +143,15 @@ class PlannerNode(Node):
             f"({parameters.worker} worker), streaming at {parameters.publish_rate:g} Hz")
 
     def close(self) -> None:
-        """Stop the stream thread and the planning worker."""
-        self._streaming = False
+        """Stop the stream thread, the action server and the planning worker."""
+        with self._stream_start_lock:
+            self._streaming = False
         self._wake.set()
-        self._stream_thread.join()
+        if self._stream_thread.ident is not None:
+            self._stream_thread.join()
         self._feedback_node.destroy_node()
+        if self._follow is not None:
+            self._follow.destroy()
         self._planner.close()
 
     def _now(self) -> float:
@@ -136,11 +168,20 @@ class PlannerNode(Node):
         try:
             names, positions, stamp = conversions.joint_state_values(message, self._epoch)
             self._planner.feedback(names, positions, self._now(), stamp)
+            if self._follow is not None:      # queued: checked on the action's timer
+                self._follow.feedback(names, message.position, message.velocity,
+                                      measurement_time(stamp, self._now()))
         except FeedbackError as error:
             self.get_logger().warning(f"ignoring feedback: {error}", throttle_duration_sec=5.0)
 
     def _on_plan(self, request: Trigger.Request, response: Trigger.Response):
-        request_id = self._planner.plan_via_points(self._now())
+        return self._planning_response(self._planner.plan_via_points(self._now()), response)
+
+    def _on_run_cycle(self, request: Trigger.Request, response: Trigger.Response):
+        return self._planning_response(self._planner.run_cycle(self._now()), response)
+
+    def _planning_response(self, request_id: int, response: Trigger.Response):
+        """Wait for the request's planning to end; say how it ended."""
         self._wake.set()
         self._publish_events()
         event = self._planner.wait_for_planning(request_id, PLAN_SERVICE_TIMEOUT)
@@ -166,6 +207,16 @@ class PlannerNode(Node):
         response.success = True
         self._publish_events()
         return response
+
+    def _on_action_input(self) -> None:
+        self._wake.set()
+        self._publication.trigger()     # a goal's events reach the server from there
+
+    def _start_stream(self) -> None:
+        self._stream_starter.cancel()
+        with self._stream_start_lock:
+            if self._streaming and self._stream_thread.ident is None:
+                self._stream_thread.start()
 
     def _stream(self, period: float) -> None:
         """The stream thread until ``close``: while the runtime has work, it takes the
@@ -223,11 +274,13 @@ class PlannerNode(Node):
     def _publish_events(self) -> None:
         for plan in self._planner.take_plans():
             self._plan_publisher.publish(conversions.joint_trajectory(plan, self._epoch))
-        for event in self._planner.take_events():
+        events = self._planner.take_events()
+        if self._follow is not None:
+            self._follow.observe(events, self._now())
+        for event in events:
             self._outcome_publisher.publish(conversions.outcome_status(event, self.get_name()))
             self.get_logger().info(f"request {event.request_id} {event.outcome.value}"
                                    + (f": {event.reason}" if event.reason else ""))
-
 
     def _check_parameters(self, parameters) -> SetParametersResult:
         try:

@@ -28,7 +28,8 @@ from ..core.boundary import BoundaryState
 from ..core.errors import InfeasibleError, PlanningError
 from ..core.interpolation import interpolate
 from ..core.limits import QUANTITIES, Limits
-from ..core.timing import GIVEN_TIMING_TOLERANCE, plan_min_time, single_blas_thread
+from ..core.timing import (GIVEN_TIMING_TOLERANCE, PlanStatus, plan_min_time,
+                           single_blas_thread)
 from ..core.stop import plan_stop
 from ..core.trajectory import Trajectory
 from .bounds import PlanBounds
@@ -67,6 +68,7 @@ class PlanningJob:
     may_stop_first: bool = False
     attempt: int = 0
     initial_durations: np.ndarray | None = None
+    cycle: object | None = None     # a repetitive task (cycle.CyclePhases): plans itself
 
 
 @dataclass(frozen=True)
@@ -76,7 +78,7 @@ class PlannedMotion:
     pieces: tuple[tuple[str, Trajectory], ...]
     splice: str                 # DIRECT or VIA_STOP
     iterations: int
-    status: str                 # of the optimizer: optimal, not_converged, trivial, user timing
+    status: PlanStatus
 
     @property
     def duration(self) -> float:
@@ -131,6 +133,17 @@ def sample_motion(motion: PlannedMotion, joint_names, period: float) -> Setpoint
     return sample_segments(motion_segments(motion, 0.0, None), joint_names, period)
 
 
+def _segment_words(trajectory: Trajectory, order: int, joint: int) -> str:
+    """Where the worst peak of ``order`` for ``joint`` lies, as the segment between the
+    motion's via points and the time_from_start it ends at."""
+    piece = int(np.argmax(trajectory.piece_peaks[0][order, :, joint]))
+    breakpoints = trajectory.breakpoints
+    middle = (trajectory.knots[piece] + trajectory.knots[piece + 1]) / 2
+    segment = int(np.searchsorted(breakpoints, middle)) - 1
+    return (f"in segment {segment} (from time_from_start {breakpoints[segment]:g} s to "
+            f"{breakpoints[segment + 1]:g} s)")
+
+
 def _user_timing(job: PlanningJob) -> Trajectory:
     trajectory = interpolate(job.positions, job.durations, job.method, job.start, job.end)
     ratios = trajectory.peaks().as_array() / job.limits
@@ -140,20 +153,24 @@ def _user_timing(job: PlanningJob) -> Trajectory:
         raise InfeasibleError(
             f"time_from_start: the given timing takes joint {job.joint_names[joint]!r} to "
             f"{name} {ratios[order, joint] * job.limits[order, joint]:g}, beyond "
-            f"max_{name} {job.limits[order, joint]:g}")
+            f"max_{name} {job.limits[order, joint]:g}, "
+            f"{_segment_words(trajectory, order, joint)}")
     return trajectory
 
 
 def _minimum_time(job: PlanningJob, positions: np.ndarray, start: BoundaryState,
                   initial_durations: np.ndarray | None = None):
     return plan_min_time(positions, Limits(*job.limits), job.method, start, job.end,
-                         job.cost, initial_durations=initial_durations, **job.cost_options)
+                         job.cost, initial_durations=initial_durations,
+                         max_compute_time=job.bounds.max_compute_time, **job.cost_options)
 
 
 def _plan_motion(job: PlanningJob) -> PlannedMotion:
+    if job.cycle is not None:
+        return job.cycle.plan(job)
     pieces: list[tuple[str, Trajectory]] = []
     if job.durations is not None:
-        trajectory, splice, iterations, status = _user_timing(job), DIRECT, 0, "user timing"
+        trajectory, splice, iterations, status = _user_timing(job), DIRECT, 0, PlanStatus.USER_TIMING
     else:
         try:
             plan = _minimum_time(job, job.positions, job.start, job.initial_durations)

@@ -94,8 +94,8 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("worker", "string", "process",
                   "Where plans are computed: a separate process keeps the stream's timing "
                   "(the GIL), and a cancel, a newer request or max_compute_time terminates "
-                  "a running plan there (a warm spare process takes over at once); in a "
-                  "thread a running plan cannot be stopped and finishes, unused, first",
+                  "a running plan there (a warm spare process takes over at once); a "
+                  "thread cannot be killed: its plan runs on, unused, up to max_compute_time",
                   choices=WORKERS, read_only=True),
     ParameterSpec("max_via_points", "integer", 1000,
                   "Requests with more via points are rejected on arrival", minimum=2,
@@ -111,6 +111,33 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("max_compute_time", "double", 10.0,
                   "A plan still computing after this long is abandoned and its request "
                   "rejected (s)", minimum=1e-3, maximum=3600.0),
+    ParameterSpec("goal_timing", "string", "retime",
+                  "What a ~/follow_joint_trajectory goal's time_from_start means: retime (the "
+                  "positions are via points, planned for minimum time) or keep (the given "
+                  "timing, checked against the limits)", choices=("retime", "keep")),
+    ParameterSpec("path_position_tolerance", "double", 0.0,
+                  "Default path position tolerance of a ~/follow_joint_trajectory goal (0: "
+                  "not checked; a goal's own tolerances override it) (units)",
+                  minimum=0.0, maximum=1e9),
+    ParameterSpec("goal_position_tolerance", "double", 0.0,
+                  "Default goal position tolerance of a ~/follow_joint_trajectory goal (0: "
+                  "not checked) (units)", minimum=0.0, maximum=1e9),
+    ParameterSpec("goal_time_tolerance", "double", 1.0,
+                  "Default time after the planned end for a ~/follow_joint_trajectory goal "
+                  "to get within its goal tolerance (s)", minimum=0.0, maximum=3600.0),
+    ParameterSpec("cycle_speed_up", "double[]", [],
+                  "Speed-up via points of the ~/run_cycle task, from rest to the cycle's "
+                  "first point, row-major N x J in joint_names order", minimum=-1e9,
+                  maximum=1e9),
+    ParameterSpec("cycle_points", "double[]", [],
+                  "Cycle via points of the ~/run_cycle task (first = last), row-major N x J",
+                  minimum=-1e9, maximum=1e9),
+    ParameterSpec("cycle_slow_down", "double[]", [],
+                  "Slow-down via points of the ~/run_cycle task, from the cycle's last point "
+                  "to rest, row-major N x J", minimum=-1e9, maximum=1e9),
+    ParameterSpec("cycle_repetitions", "integer", 1,
+                  "How often the ~/run_cycle task runs its cycle (0: until cancelled)",
+                  minimum=0, maximum=1000000),
     ParameterSpec("via_points", "double[]", [],
                   "Via points for the ~/plan service, row-major N x J in joint_names order "
                   "(empty: ~/plan has nothing to plan)", minimum=-1e9, maximum=1e9),
@@ -143,6 +170,14 @@ class PlannerParameters:
     max_duration: float
     max_planned_trajectory_points: int
     max_compute_time: float
+    goal_timing: str
+    path_position_tolerance: float
+    goal_position_tolerance: float
+    goal_time_tolerance: float
+    cycle_speed_up: tuple[float, ...]
+    cycle_points: tuple[float, ...]
+    cycle_slow_down: tuple[float, ...]
+    cycle_repetitions: int
     via_points: tuple[float, ...]
 
     @classmethod
@@ -166,10 +201,11 @@ class PlannerParameters:
                 raise ParameterError(
                     f"{name}: need one value or {joints} (one per joint), "
                     f"got {len(getattr(self, name))}")
-        if len(self.via_points) % joints:
-            raise ParameterError(
-                f"via_points: {len(self.via_points)} values are not rows of {joints} "
-                f"(one per joint in joint_names)")
+        for name in ("via_points", "cycle_speed_up", "cycle_points", "cycle_slow_down"):
+            if len(getattr(self, name)) % joints:
+                raise ParameterError(
+                    f"{name}: {len(getattr(self, name))} values are not rows of {joints} "
+                    f"(one per joint in joint_names)")
 
     @property
     def num_joints(self) -> int:

@@ -22,6 +22,7 @@ All public methods take one lock: node callbacks may run on several executor thr
 from __future__ import annotations
 
 import threading
+import time
 from collections import OrderedDict
 from dataclasses import dataclass
 from functools import partial
@@ -33,6 +34,7 @@ from ..core.errors import InfeasibleError, InputError, PlanningError
 from ..core.limits import QUANTITIES
 from ..core.stop import first_stop, hold, plan_stop
 from .bounds import PlanBounds
+from .cycle import CycleRequest, CycleRun, cycle_job, parameter_cycle
 from .job import VIA_STOP, motion_segments
 from .outcome import Level, Outcome, OutcomeEvent, OutcomeLog
 from .parameters import SPLICE_METHODS, PlannerParameters
@@ -93,6 +95,9 @@ class Planner:
         self._supervisor = Supervisor(parameters.joint_names, parameters.feedback_timeout,
                                       parameters.max_tracking_error)
         self._lead = SpliceLead(parameters.period, parameters.window_size)
+        # a cancel's stop waits only for its own search (tens of ms), never for a planning
+        # lead (seconds after a long plan): measured apart
+        self._stop_lead = SpliceLead(parameters.period, parameters.window_size)
         self._measured_velocity: np.ndarray | None = None   # (J,) from the last two
         self._log = OutcomeLog()
         self._requests: dict[int, Request] = {}     # being planned (kept for a replan)
@@ -103,6 +108,7 @@ class Planner:
         self._next_id = 1
         self._newest_checked = 0     # newest request that passed its checks
         self._last_compute: float | None = None
+        self._cycle: CycleRun | None = None         # the repetitive task last started
 
     @property
     def parameters(self) -> PlannerParameters:
@@ -149,6 +155,44 @@ class Planner:
             data = via_point_request(rows, self._parameters.joint_names)
         return self.submit(data, now)
 
+    def run_cycle(self, now: float) -> int:
+        """Accept the repetitive task of the cycle_* parameters (the ~/run_cycle service)."""
+        with self._lock:
+            try:
+                request = parameter_cycle(self._parameters)
+                bounds = PlanBounds.of(self._parameters)
+                for phase in (request.speed_up, request.cycle, request.slow_down):
+                    bounds.check_point_count(len(phase))
+            except InputError as error:
+                return self.reject(str(error), now)
+            return self.submit_cycle(request, now)
+
+    def submit_cycle(self, request: CycleRequest, now: float) -> int:
+        """Accept a repetitive task (see cycle.py); it starts from rest."""
+        with self._lock:
+            request_id = self._receive()
+            if self._timeline.is_moving(now) or self._worker.busy:
+                self._record(request_id, Outcome.REJECTED,
+                             "run_cycle: a repetitive task starts from rest; cancel the "
+                             "running motion first", now)
+                return request_id
+            self._requests[request_id] = request
+
+            def build(start_now: float):
+                measured = self._supervisor.measured(start_now)
+                commanded = self._timeline.state(start_now)
+                if measured is not None:
+                    start, source = measured, "measured"
+                elif commanded is not None:
+                    start, source = commanded[0], "last command"
+                else:
+                    start, source = request.speed_up[0], "request"
+                return cycle_job(request_id, request, start, start_now, self._parameters,
+                                 source)
+
+            self._worker.submit(request_id, build, now)
+            return request_id
+
     def cancel(self, now: float) -> str:
         """Stop smoothly (jerk-continuous, within the limits); returns what happens."""
         with self._lock:
@@ -161,24 +205,58 @@ class Planner:
                            else "its planning finishes unused")
                 return f"cancelled request {ids} before it was planned ({stopped}); " \
                        f"nothing was moving"
-            earliest = max(now + self._lead.lead(), self._stream.committed_time)
+            # a repetitive task's slow-down from its next junction is a splice, no search
+            slow_down = self._cycle_slow_down(now)
+            if slow_down is not None:
+                at_rest, cycles = slow_down
+                return self._record_cancel("slowing down from the next junction", at_rest,
+                                           now, {"cycles": str(cycles)})
+            earliest = max(now + self._stop_lead.lead(), self._stream.committed_time)
             version, timeline = self._timeline.version, self._timeline.snapshot()
         # the stop is searched outside the lock (a scan of durations: tens of ms on a busy
         # machine, which the stream must not wait for), from a time far enough ahead that
         # the stream has not sent it by then
+        searching = time.perf_counter()
         found = self._first_stop(timeline, earliest)
+        self._stop_lead.record(time.perf_counter() - searching)
         with self._lock:
             if self._timeline.version != version or found[0] < self._stream.committed_time:
                 # the motion changed meanwhile, or the search outlasted its lead
                 found = self._first_stop(self._timeline,
                                          max(now, self._stream.committed_time))
             self._discard_planning(now)        # what arrived meanwhile
-            at_rest = self._splice_stop(*found)
-            for request_id in self._log.open_ids():
-                self._record(request_id, Outcome.CANCELLED,
-                             f"cancelled: at rest in {at_rest - now:.3g} s", now,
-                             {"at_rest_time": self._label(at_rest)})
-            return f"stopping: at rest in {at_rest - now:.3g} s"
+            return self._record_cancel("stopping", self._splice_stop(*found), now, {})
+
+    def _record_cancel(self, how: str, at_rest: float, now: float,
+                       values: dict[str, str]) -> str:
+        for request_id in self._log.open_ids():
+            self._record(request_id, Outcome.CANCELLED,
+                         f"cancelled: {how}, at rest in {at_rest - now:.3g} s", now,
+                         {"at_rest_time": self._label(at_rest), **values})
+        return f"{how}: at rest in {at_rest - now:.3g} s"
+
+    def reject(self, reason: str, now: float) -> int:
+        """A request refused before it reached validation (e.g. an action goal's
+        tolerances): it gets an id and its rejected outcome on the same stream."""
+        with self._lock:
+            request_id = self._receive()
+            self._record(request_id, Outcome.REJECTED, reason, now)
+            return request_id
+
+    def abort(self, reason: str, now: float) -> None:
+        """Stop smoothly and abort the executing request with ``reason`` (an action's
+        path tolerance), as the planner's own supervision does."""
+        with self._lock:
+            if self._timeline.is_moving(now):
+                self._abort(reason, now)
+
+    def commanded(self, now: float) -> tuple[int | None, np.ndarray | None]:
+        """The request executing at ``now`` (None: none, or a stop) and the commanded
+        (4, J) state then (None before anything was commanded)."""
+        with self._lock:
+            segment = self._timeline.segment_at(now)
+            return (None if segment is None else segment.request_id,
+                    self._timeline.state(now))
 
     def feedback(self, names, positions, now: float, stamp: float | None = None) -> None:
         """A measured joint state (names, positions) for clock time ``stamp`` (None:
@@ -203,7 +281,7 @@ class Planner:
                 raise ParameterError("joint_names, publish_rate: fixed after start-up")
             self._parameters = parameters
             self._stream.window_size = parameters.window_size
-            self._lead.window_size = parameters.window_size
+            self._lead.window_size = self._stop_lead.window_size = parameters.window_size
             self._worker.max_compute_time = parameters.max_compute_time
             self._supervisor.feedback_timeout = parameters.feedback_timeout
             self._supervisor.max_tracking_error = parameters.max_tracking_error
@@ -216,7 +294,7 @@ class Planner:
         with self._lock:
             for finished in self._worker.poll(now):
                 self._finish_planning(finished, now)
-            self._timeline.advance(now)
+            self._count_cycles(self._timeline.advance(now), now)
             self._settle(now)
             excess = self._supervisor.excess(now)
             if excess is not None:
@@ -356,7 +434,7 @@ class Planner:
         values = {
             "method": job.method, "cost": job.cost, "total_time": f"{motion.duration:.6g}",
             "compute_time": f"{result.compute_seconds:.4g}", "iterations": str(motion.iterations),
-            "status": motion.status, "start": job.start_source, "splice": motion.splice,
+            "status": motion.status.value, "start": job.start_source, "splice": motion.splice,
             **{f"peak_{name}": _numbers(peak) for name, peak in
                zip(QUANTITIES, motion.peaks())},
         }
@@ -379,6 +457,10 @@ class Planner:
         else:
             start_time = job.start_time
         segments = motion_segments(motion, start_time, request_id)
+        if job.cycle is not None:
+            self._cycle = CycleRun(request_id, request.repetitions, segments)
+            values.update(cycle_time=f"{self._cycle.cycle.duration:.6g}",
+                          repetitions=str(request.repetitions))
         for cut in self._timeline.splice(start_time, segments):
             self._taken_over[cut] = request_id
         values["start_time"] = self._label(start_time)
@@ -414,7 +496,8 @@ class Planner:
         """Final outcomes of planned requests whose segments are all gone."""
         live = self._timeline.request_ids()
         for request_id in self._log.open_ids():
-            if self._log.state(request_id) is not Outcome.PLANNED or request_id in live:
+            if self._log.state(request_id) not in (Outcome.PLANNED, Outcome.CYCLE) \
+                    or request_id in live:
                 continue
             successor = self._taken_over.pop(request_id, None)
             if successor is None:
@@ -425,6 +508,41 @@ class Planner:
         for request_id in list(self._taken_over):
             if not self._log.is_open(request_id):
                 del self._taken_over[request_id]
+
+    def _count_cycles(self, ended: list[Segment], now: float) -> None:
+        """A ``cycle`` outcome per cycle of the running task that ended by ``now``."""
+        run = self._cycle
+        if run is None or not self._log.is_open(run.request_id):
+            return
+        cycle_times, added = run.completed_cycles(ended, self._timeline)
+        for count, cycle_time in enumerate(cycle_times, run.completed - len(cycle_times) + 1):
+            self._record(run.request_id, Outcome.CYCLE, "", now,
+                         {"cycle": str(count), "cycle_time": f"{cycle_time:.6g}"})
+        if added:       # the plan from the splice on, as a request's plan is published
+            self._plans.append(self._timeline_plan(added[0].start_time, now))
+
+    def _timeline_plan(self, start: float, now: float) -> Setpoints:
+        """The timeline from clock time ``start`` to its end as a ~/planned_trajectory
+        message on the stream's grid (a cycle's junction is off the grid)."""
+        period = self._parameters.period
+        grid_start = grid_time_at_or_after(start, period)
+        duration = max(self._timeline.end_time - grid_start, 0.0)
+        offsets = np.append(np.arange(0.0, duration - 1e-3 * period, period), duration)
+        samples = Setpoints(0.0, self._parameters.joint_names, offsets,
+                            *self._timeline.states(grid_start + offsets))
+        return plan_message(self._timeline, samples, grid_start, now, period)
+
+    def _cycle_slow_down(self, now: float) -> tuple[float, int] | None:
+        """On a cancel during a repetitive task: its slow-down from the next junction the
+        stream has not committed; returns when at rest and the cycles completed by then,
+        None if that does not apply."""
+        run = self._cycle
+        segment = self._timeline.segment_at(now)
+        if run is None or segment is None or segment.request_id != run.request_id \
+                or not self._log.is_open(run.request_id):
+            return None
+        return run.slow_down_from_next_junction(
+            self._timeline, max(now, self._stream.committed_time))
 
     def _discard_planning(self, now: float) -> list[int]:
         """Cancel the requests being planned or waiting; returns their ids."""
@@ -458,6 +576,12 @@ class Planner:
         none known: hold the measured position."""
         limits = self._parameters.limit_table
         position = self._supervisor.measured(now)
+        if position is None:
+            # an abort on older feedback than the planner's (an action's path tolerance,
+            # checked off the stream thread) once that went stale: nothing measured to
+            # stop from, so the plan's own earliest stop (searched here: a rare case)
+            return self._splice_stop(*self._first_stop(
+                self._timeline, max(now, self._stream.committed_time)))
         velocity = np.zeros_like(position) if self._measured_velocity is None else \
             np.clip(self._measured_velocity, -limits[0], limits[0])
         position = position + velocity * self._supervisor.age(now)

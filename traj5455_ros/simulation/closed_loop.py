@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..common.joints import joint_indices
+from ..runtime.cycle import CycleRequest
 from ..core.errors import InputError
 from ..runtime.outcome import FINAL, Outcome, OutcomeEvent
 from ..runtime.parameters import PlannerParameters
@@ -94,11 +95,13 @@ class ClosedLoopRun:
         return finals[-1].reason if finals else "no final outcome before the timeout"
 
 
-def run_closed_loop(request: RequestData, planner_parameters: PlannerParameters,
+def run_closed_loop(request: RequestData | CycleRequest,
+                    planner_parameters: PlannerParameters,
                     gantry: GantryModel, gantry_joints: tuple[str, ...],
                     settle_time: float = SETTLE_TIME, timeout: float = TIMEOUT,
                     method: str | None = None) -> ClosedLoopRun:
-    """Submit ``request`` at t = 0 and run until its final outcome plus ``settle_time``.
+    """Submit ``request`` (a repetitive task: ``CycleRequest``) at t = 0 and run until its
+    final outcome plus ``settle_time``.
 
     ``gantry`` is a fresh model (its step is the gantry's state period) whose axes are
     ``gantry_joints``; the planner must plan exactly those joints. ``method`` overrides
@@ -122,7 +125,7 @@ def run_closed_loop(request: RequestData, planner_parameters: PlannerParameters,
         planner.close()
 
 
-def _run(planner: Planner, request: RequestData, gantry: GantryModel,
+def _run(planner: Planner, request: RequestData | CycleRequest, gantry: GantryModel,
          gantry_joints: tuple[str, ...], settle_time: float, timeout: float) -> ClosedLoopRun:
     parameters = planner.parameters
     step_ns = round(gantry.step_size * 1e9)
@@ -138,7 +141,10 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
     plans = []
 
     planner.feedback(gantry_joints, gantry.measured_state.position, 0.0)
-    planner.submit(request, 0.0)
+    if isinstance(request, CycleRequest):
+        planner.submit_cycle(request, 0.0)
+    else:
+        planner.submit(request, 0.0)
     next_tick, next_step, done_at = 0, step_ns, None
     while True:
         now_ns = min(next_tick, next_step)
@@ -171,10 +177,14 @@ def _run(planner: Planner, request: RequestData, gantry: GantryModel,
     if plans:
         # the planner's joint order, put in the gantry's
         order = joint_indices(parameters.joint_names, gantry_joints, "joint_names")
-        plan_times = np.concatenate([p.stamp + p.time_from_start for p in plans])
-        plan_positions = np.concatenate([p.positions for p in plans])[:, order]
-        plan_velocities = np.concatenate([p.velocities for p in plans])[:, order]
-        plan_accelerations = np.concatenate([p.accelerations for p in plans])[:, order]
+        # a later plan replaces an earlier one from its stamp on (a splice)
+        kept = [(p.stamp + p.time_from_start) < (later.stamp if later else np.inf)
+                for p, later in zip(plans, plans[1:] + [None])]
+        plan_times = np.concatenate([(p.stamp + p.time_from_start)[k]
+                                     for p, k in zip(plans, kept)])
+        plan_positions, plan_velocities, plan_accelerations = (
+            np.concatenate([getattr(p, name)[k] for p, k in zip(plans, kept)])[:, order]
+            for name in ("positions", "velocities", "accelerations"))
         start_time, end_time = float(plans[0].stamp), float(plan_times[-1])
     else:
         plan_times = np.zeros(0)

@@ -1,13 +1,13 @@
-"""One via-point case run in closed loop once per method, and the vibration each leaves:
+"""One case (via points, or a repetitive task) run in closed loop once per method, and the vibration each leaves:
 the paper's measured comparison (Fig. 3, Tables 2 and 3) on the simulated gantry."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..cases.case_file import Case
+from ..cases.case_file import Case, RepetitiveCase
 from ..runtime.outcome import Outcome
-from .case_simulation import CaseSetup, simulate_case
+from .case_simulation import CaseSetup, case_ends, simulate_case
 from .closed_loop import ClosedLoopRun
 from .execution_metrics import ExecutionMetrics, execution_metrics
 
@@ -22,7 +22,8 @@ class SimulationResult:
     error: str | None = None
 
 
-def simulate_methods(case: Case, methods, setup: CaseSetup) -> list[SimulationResult]:
+def simulate_methods(case: Case | RepetitiveCase, methods,
+                     setup: CaseSetup) -> list[SimulationResult]:
     """Each method's closed-loop run of ``case``, in ``methods`` order."""
     results = []
     for method in dict.fromkeys(methods):
@@ -31,5 +32,5 @@ def simulate_methods(case: Case, methods, setup: CaseSetup) -> list[SimulationRe
             ended = run.outcome.value if run.outcome else "no outcome"
             results.append(SimulationResult(method, run, None, f"{ended}: {run.reason}"))
             continue
-        results.append(SimulationResult(method, run, execution_metrics(run, case.positions[-1])))
+        results.append(SimulationResult(method, run, execution_metrics(run, case_ends(case)[1])))
     return results

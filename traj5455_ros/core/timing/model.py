@@ -68,8 +68,11 @@ def scan_ratios(problem: "TimingProblem", timings: np.ndarray) -> np.ndarray:
     ok = np.array([entry is not None for entry in solved])
     ratios = np.full((len(timings), 3, pieces, joints), _UNSOLVED_RATIO)
     if ok.any():
+        # the systems' piece durations: those the coefficients were solved with (the
+        # knot-time differences, see assembly.piece_knots)
         values, _ = piece_peaks(np.concatenate([entry[1] for entry in solved if entry]),
-                                (timings[ok][:, layout.segment] * layout.fraction).ravel())
+                                np.concatenate([entry[0].piece_durations
+                                                for entry in solved if entry]))
         ratios[ok] = np.moveaxis(values.reshape(3, -1, pieces, joints), 1, 0) \
             / problem.limits[:, None, :]
     return ratios
@@ -79,22 +82,25 @@ class TimingPoint:
     """The trajectory of one timing and what the optimizer needs of it, computed once.
 
     ``ratios`` (3, P, J): exact peak / limit of velocity, acceleration, jerk per piece and
-    joint; constraint ids index ``ratios.ravel()``. ``state`` is the cycle state (3, J)
+    joint; constraint ids index ``ratios.ravel()``. ``cycle_state`` is the cycle state (3, J)
     when the problem optimizes it, else None.
     """
 
     def __init__(self, problem: "TimingProblem", durations: np.ndarray,
-                 state: np.ndarray | None = None):
+                 cycle_state: np.ndarray | None = None):
         self.problem = problem
         self.durations = durations
-        self.state = state
-        self.start, self.end = (problem.start, problem.end) if state is None else (state, state)
+        self.cycle_state = cycle_state
+        self.start, self.end = ((problem.start, problem.end) if cycle_state is None
+                                else (cycle_state, cycle_state))
         layout = problem.layout
         self.piece_durations = durations[layout.segment] * layout.fraction
         shape = (3, layout.num_pieces, problem.num_joints)
         solved = solve_timing(problem, durations, self.start, self.end)
         if solved is not None:
             self.system, self.coefficients = solved
+            # the durations the coefficients were solved with (assembly.piece_knots)
+            self.piece_durations = self.system.piece_durations
             values, self.locations = piece_peaks(self.coefficients, self.piece_durations)
             self.ratios = values / problem.limits[:, None, :]
         else:
@@ -211,7 +217,7 @@ class TimingProblem:
     def variables(self, point: TimingPoint) -> np.ndarray:
         z = np.log(point.durations)
         if self.free_cycle_state:
-            z = np.concatenate([z, (point.state / self.limits).ravel()])
+            z = np.concatenate([z, (point.cycle_state / self.limits).ravel()])
         return z
 
     def point(self, z: np.ndarray) -> TimingPoint:

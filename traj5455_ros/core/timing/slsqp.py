@@ -9,6 +9,8 @@ gave the same optimum at a fraction of the cost.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy.optimize import minimize
 
@@ -56,7 +58,8 @@ class _ConstraintSlots:
         self.ids = None if 2 * self.size >= total else np.zeros(0, dtype=int)
         self.all = np.arange(total)
 
-    def of(self, point: TimingPoint) -> np.ndarray:
+    def constraint_ids(self, point: TimingPoint) -> np.ndarray:
+        """The ids (into ``point.ratios.ravel()``) SLSQP sees at ``point``, chosen once per point."""
         if point.constraint_ids is None:
             point.constraint_ids = self.all if self.ids is None else self._assign(point.ratios)
         return point.constraint_ids
@@ -102,27 +105,31 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
 
     def objective_gradient(z):
         point = visit(z)
-        return problem.objective_gradient(point, slots.of(point)) / scale
+        return problem.objective_gradient(point, slots.constraint_ids(point)) / scale
 
     def constraints(z):
         point = visit(z)
-        return 1.0 - point.ratios.ravel()[slots.of(point)]
+        return 1.0 - point.ratios.ravel()[slots.constraint_ids(point)]
 
     def constraint_jacobian(z):
         point = visit(z)
-        return -problem.constraint_jacobian(point, slots.of(point))
+        return -problem.constraint_jacobian(point, slots.constraint_ids(point))
 
     def report(z):
         point = visit(z)
         problem.watch.iteration(point.objective, point.max_ratio)
 
     z0 = problem.variables(start)
-    result = minimize(objective, z0, jac=objective_gradient, callback=report,
-                      method="SLSQP", bounds=problem.bounds(start),
-                      constraints={"type": "ineq", "fun": constraints,
-                                   "jac": constraint_jacobian},
-                      options={"maxiter": _iteration_cap(start, len(z0)),
-                               "ftol": _FTOL if len(z0) < _LONG_VARIABLES else _LONG_FTOL})
+    with warnings.catch_warnings():
+        # scipy < 1.12 warns when a line-search step leaves the bounds, and clips it back:
+        # nothing a caller can act on (issue 14: a valid start state printed it)
+        warnings.filterwarnings("ignore", "Values in x were outside bounds", RuntimeWarning)
+        result = minimize(objective, z0, jac=objective_gradient, callback=report,
+                          method="SLSQP", bounds=problem.bounds(start),
+                          constraints={"type": "ineq", "fun": constraints,
+                                       "jac": constraint_jacobian},
+                          options={"maxiter": _iteration_cap(start, len(z0)),
+                                   "ftol": _FTOL if len(z0) < _LONG_VARIABLES else _LONG_FTOL})
     return Run(visit(result.x), best[0] if best else None, int(result.nit),
                 bool(result.success))
 
