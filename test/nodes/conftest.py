@@ -2,8 +2,9 @@
 that, or any skipped node test, fails the run instead, so a green CI means they ran.
 
 The skips allowed then are those of what the PyPI wheels do not carry: the launch test's
-(marked ``launch``) where ros2launch is not installed, and the action test module's where
-control_msgs is not.
+(marked ``launch``) where ros2launch is not installed, the action and JTC test modules'
+where control_msgs is not, and the JTC tests' (marked ``ros2_control``) where ros2_control is
+not.
 """
 
 import importlib.util
@@ -14,7 +15,8 @@ import pytest
 REQUIRED = os.environ.get("TRAJ5455_REQUIRE_ROS") == "1"
 _LAUNCH_INSTALLED = importlib.util.find_spec("ros2launch") is not None
 # test modules needing a package the wheels do not carry (they skip themselves without it)
-_OPTIONAL_PACKAGE = {"test_follow_joint_trajectory.py": "control_msgs"}
+_OPTIONAL_PACKAGE = {"test_follow_joint_trajectory.py": "control_msgs",
+                     "test_joint_trajectory_controller.py": "control_msgs"}
 _unexpected_skips: list[str] = []
 _ran: list[str] = []
 
@@ -24,6 +26,8 @@ if REQUIRED:
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "launch: needs ros2launch (skips without it)")
+    config.addinivalue_line("markers", "ros2_control: needs ros2_control and JTC (skips "
+                                       "without them)")
 
 
 def _reason(report) -> str:
@@ -45,9 +49,15 @@ def pytest_runtest_makereport(item, call):
     report = outcome.get_result()
     if report.when == "call" and report.passed:
         _ran.append(item.nodeid)
-    allowed = item.get_closest_marker("launch") is not None and not _LAUNCH_INSTALLED
+    allowed = (item.get_closest_marker("launch") is not None and not _LAUNCH_INSTALLED) or \
+        (item.get_closest_marker("ros2_control") is not None and not _ros2_control_installed())
     if report.skipped and not allowed:
         _unexpected_skips.append(f"{item.nodeid}: {_reason(report)}")
+
+
+def _ros2_control_installed() -> bool:
+    from jtc_rig import ros2_control_prefix
+    return ros2_control_prefix() is not None
 
 
 def _problems(config) -> list[str]:

@@ -52,7 +52,7 @@ def ros2_control_prefix() -> str | None:
         prefixes = {package: get_package_prefix(package) for package in
                     ("controller_manager", "joint_trajectory_controller",
                      "joint_state_broadcaster", "hardware_interface")}
-    except (PackageNotFoundError, ValueError, KeyError, LookupError):
+    except (LookupError, ValueError, OSError):    # OSError: no ament index is set (pip)
         return None
     node = Path(prefixes["controller_manager"]) / "lib" / "controller_manager" / \
         "ros2_control_node"

@@ -22,9 +22,10 @@ from jtc_rig import (MAX_ACCELERATION, MAX_VELOCITY, PLAN, STREAM, UPDATE_RATE, 
                      Rig, describe, plan_positions, ros2_control_prefix, series, summary)
 from ros_environment import domain_id, wait_for  # noqa: E402
 
-pytestmark = pytest.mark.skipif(ros2_control_prefix() is None,
-                                reason="ros2_control (controller_manager, "
-                                       "joint_trajectory_controller) is not installed")
+pytestmark = [pytest.mark.ros2_control,
+              pytest.mark.skipif(ros2_control_prefix() is None,
+                                 reason="ros2_control (controller_manager, "
+                                        "joint_trajectory_controller) is not installed")]
 
 DOMAIN = domain_id(__name__)
 SPLICE_DELAY = 2.5              # s between the two requests of a splice
