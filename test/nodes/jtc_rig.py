@@ -32,7 +32,7 @@ from trajectory_msgs.msg import JointTrajectory
 from node_processes import NodeProcesses
 from ros_environment import Session, wait_for
 from traj5455_ros.nodes.conversions import duration_seconds
-from traj5455_ros.nodes.gantry_conversions import outcome_fields, request_message
+from traj5455_ros.nodes.conversions import outcome_fields, request_message
 from traj5455_ros.cases.case_file import load_case_file
 from traj5455_ros.cases.case_request import case_request
 
