@@ -16,6 +16,8 @@ _NEAR_ACTIVE = 1e-6
 _PROJECTION_MARGIN = 1e-10
 _PROJECTION_STEPS = 3
 _PROJECTION_REACH = 1e-3
+# halvings of the way back toward a feasible timing: down to ~1e-12 of it
+_BISECTION_STEPS = 40
 _PROJECTION_MAX_STEP = 0.1      # in log duration: beyond it the step is no longer a hair
 
 
@@ -84,6 +86,27 @@ def feasible_step(point: TimingPoint) -> TimingPoint | None:
     if not (problem.at_rest or problem.free_cycle_state):
         return _projected(point)
     return scaled_onto_limits(point)
+
+
+def toward_feasible(near: TimingPoint, feasible: TimingPoint,
+                    steps: int = _BISECTION_STEPS) -> TimingPoint | None:
+    """The feasible point closest to ``near`` (a hair outside the limits) on the line in
+    log-durations to ``feasible``, by bisection; None if none was found short of
+    ``feasible`` itself. The peaks are continuous along that line, so a point inside
+    exists arbitrarily close to where it leaves the limits, whatever the local Jacobian
+    says (next to a millisecond segment a linear step can miss the narrow window)."""
+    if near.problem.free_cycle_state:
+        return None
+    start, end = np.log(near.durations), np.log(feasible.durations)
+    inside, outside, best = 1.0, 0.0, None
+    for _ in range(steps):
+        middle = 0.5 * (inside + outside)
+        point = TimingPoint(near.problem, np.exp(start + middle * (end - start)))
+        if point.feasible:
+            inside, best = middle, point
+        else:
+            outside = middle
+    return best
 
 
 def scaled_onto_limits(point: TimingPoint) -> TimingPoint | None:

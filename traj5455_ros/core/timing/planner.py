@@ -23,7 +23,8 @@ from ..assembly import COEFFICIENTS_PER_PIECE
 from ..methods import get_method
 from ..trajectory import Trajectory
 from .blas import single_blas_thread
-from .feasibility import check_boundary_feasible, feasible_step, infeasible_message
+from .feasibility import (check_boundary_feasible, feasible_step, infeasible_message,
+                          toward_feasible)
 from .model import GIVEN_TIMING_TOLERANCE, TimingPoint, TimingProblem
 from .progress import Watch
 from .slp import DECAYING_METHODS, slp_applies, slp_serves, solve_slp
@@ -108,7 +109,7 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         given = feasible_step(given) if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None
     starts, least = starting_points(problem, shape, given)
     solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
-    found, iterations = [], 0
+    found, near_misses, iterations = [], [], 0
     for start in starts:
         run = solve(problem, start)
         iterations += run.iterations
@@ -125,9 +126,18 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
             candidates = [p for p in (restored.best_feasible,) if p]
         if candidates:
             found.append((min(candidates, key=lambda p: p.objective), run.converged))
+        if run.point.max_ratio <= 1 + _RESTORE_REACH and not run.point.feasible:
+            near_misses.append(run.point)
     if not found:
         raise InfeasibleError(infeasible_message(least, context))
     point, converged = min(found, key=lambda pair: pair[0].objective)
+    for near in near_misses:
+        # a run that ended a hair outside, better than every feasible result: the way
+        # back toward the best feasible one keeps almost all of its gain
+        if near.objective < point.objective:
+            back = toward_feasible(near, point)
+            if back is not None and back.objective < point.objective:
+                point = back
     return point, iterations, converged
 
 
