@@ -18,7 +18,7 @@ from traj5455_ros.runtime.parameters import REST_ONLY_METHODS, PlannerParameters
 from traj5455_ros.runtime.planner import Planner
 from traj5455_ros.runtime.request import PointData, RequestData
 from traj5455_ros.runtime.splice import MAX_ATTEMPTS
-from traj5455_ros.runtime.worker import STOP_RUNNING_AFTER, PlanningWorker
+from traj5455_ros.runtime.worker import PlanningWorker
 
 JOINTS = ("x", "y", "z")
 PATH = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.1], [0.1, 0.06, 0.18], [0.3, 0.18, 0.2],
@@ -578,25 +578,20 @@ def test_a_cancel_during_planning_stops_the_computation_and_says_so():
 def test_requests_behind_a_long_plan_all_get_an_outcome(killable):
     simulation = Simulation(automatic=False, killable=killable)
     long = simulation.submit(PATH)          # its plan does not finish while the others come
-    simulation.run(STOP_RUNNING_AFTER)
     later = []
     for positions in (DETOUR, ONWARD, PATH[::-1], DETOUR[::-1], ONWARD):
         later.append(simulation.submit(positions))
         simulation.tick()
     if killable:
-        # the first newer request stopped the long plan; the plan that took its place was
-        # too young to be stopped by the rest of the burst, which replaced each other
-        assert simulation.executor.terminated == 1
+        # each newer request stopped the running plan and took its place
+        assert simulation.executor.terminated == 5
         assert simulation.outcomes(long) == [Outcome.SUPERSEDED]
-    for request_id in later[1:-1]:
+    for request_id in later[:-1]:
         assert simulation.outcomes(request_id) == [Outcome.SUPERSEDED]
     simulation.executor.automatic = True
     simulation.run_until_idle()
-    if killable:
-        assert simulation.outcomes(later[0]) == [Outcome.PLANNED, Outcome.SUPERSEDED]
-    else:
+    if not killable:
         assert simulation.outcomes(long) == [Outcome.PLANNED, Outcome.SUPERSEDED]
-        assert simulation.outcomes(later[0]) == [Outcome.SUPERSEDED]
     assert simulation.outcomes(later[-1]) == [Outcome.PLANNED, Outcome.COMPLETED]
     assert np.allclose(simulation.messages[-1].positions[-1], ONWARD[-1], atol=1e-12)
     assert_each_request_ends_once(simulation)

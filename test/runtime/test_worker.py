@@ -9,8 +9,8 @@ from concurrent.futures import BrokenExecutor, Executor, Future
 import pytest
 
 from traj5455_ros.core.errors import PlanningError
-from traj5455_ros.runtime.worker import (STOP_RUNNING_AFTER, PlanningWorker, ProcessExecutor,
-                                         ThreadExecutor, make_executor)
+from traj5455_ros.runtime.worker import (PlanningWorker, ProcessExecutor, ThreadExecutor,
+                                         make_executor)
 
 
 class HeldExecutor(Executor):
@@ -145,16 +145,13 @@ def test_a_running_process_job_is_killed_and_the_spare_takes_the_next():
         worker.submit(2, lambda now: 0.0, now=0.0)
         (finished,) = wait_for(worker)
         assert finished.request_id == 2 and finished.error is None
-        # a newer request leaves a young running job alone (it waits behind it) ...
+        # a newer request stops a running one the same way
         worker.submit(3, lambda now: 600, now=0.0)
         running = worker._executor.pid
-        assert worker.submit(4, lambda now: 0.0, now=STOP_RUNNING_AFTER / 2) == []
-        assert alive(running, within=0)
-        # ... and stops one that has run STOP_RUNNING_AFTER the same way as a cancel
-        assert worker.submit(5, lambda now: 0.0, now=STOP_RUNNING_AFTER) == [4, 3]
+        assert worker.submit(4, lambda now: 0.0, now=0.0) == [3]
         assert not alive(running)
         (finished,) = wait_for(worker)
-        assert finished.request_id == 5 and not finished.superseded
+        assert finished.request_id == 4 and not finished.superseded
     finally:
         pids = [worker._executor.pid, worker._spare.pid]
         worker.close()

@@ -186,13 +186,6 @@ def _terminable(executor: Executor) -> bool:
     return callable(getattr(executor, "terminate", None))
 
 
-# A newer request stops a running job only once it has run this long (s): a younger one
-# most likely ends sooner than a killed process is replaced (a spare imports numpy and
-# scipy: ~0.5 s of a core), and a burst of requests would otherwise kill and respawn a
-# process per request (40 in a burst took over 20 s on two busy cores).
-STOP_RUNNING_AFTER = 0.5
-
-
 class PlanningWorker:
     """Not thread-safe: the planner calls it under its own lock.
 
@@ -233,8 +226,7 @@ class PlanningWorker:
         if self._pending is not None:
             superseded.append(self._pending[0])
         self._pending = (request_id, build)
-        if self._running is not None and self.stops_running_jobs \
-                and now - self._running[2] >= STOP_RUNNING_AFTER:
+        if self._running is not None and self.stops_running_jobs:
             superseded.append(self._stop_running())
         if self._running is None:
             self._start_pending(now)
