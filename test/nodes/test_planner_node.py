@@ -162,7 +162,11 @@ def test_a_burst_of_requests_loses_none_each_ends_in_exactly_one_final_outcome(r
                 ends.setdefault(values["request_id"], []).append(word)
         return ends
 
-    assert wait_for(lambda: len(finals()) >= burst), f"{len(finals())} of {burst} ended"
+    # none may be lost; how soon all end is not the point: each newer request stops the
+    # running plan's process and a fresh spare is started (~0.5 s of a core each), which
+    # on a busy 2-core machine took longer than TIMEOUT for 40 (36 of 40 by then)
+    assert wait_for(lambda: len(finals()) >= burst, timeout=3 * TIMEOUT), \
+        f"{len(finals())} of {burst} ended"
     assert wait_for(lambda: planner._planner.status(planner._now()).message == "idle")
     ends = finals()
     seen = {values["request_id"] for _, values in probe.words()[before:]}
