@@ -136,13 +136,18 @@ def test_bad_request_is_rejected_and_cancel_stops(ros):
     message, values = probe.words()[before]
     assert message == "rejected" and "unknown joint 'w'" in values["reason"]
     assert probe.outcomes[before].level == DiagnosticStatus.ERROR
+    # ~9 s at max_velocity: however busy the machine, the cancel lands during the motion
     far = JointTrajectory(joint_names=["z", "y", "x"],
-                          points=[JointTrajectoryPoint(positions=[0.0, 0.2, 0.3])])
+                          points=[JointTrajectoryPoint(positions=[0.0, 0.2, 2.0])])
     probe.requests.publish(far)
     assert wait_for(lambda: "planned" in [w for w, _ in probe.words()[before + 1:]])
+    planned = dict(probe.words()[before + 1:])["planned"]
     response = call(probe.cancel)
-    assert response.success and "stopping" in response.message
+    assert response.success and "stopping" in response.message, response.message
     assert wait_for(lambda: "cancelled" in [w for w, _ in probe.words()[before + 1:]])
+    cancelled = dict(probe.words()[before + 1:])["cancelled"]
+    assert float(cancelled["at_rest_time"]) < \
+        float(planned["start_time"]) + float(planned["total_time"])
 
 
 def test_a_burst_of_requests_loses_none_each_ends_in_exactly_one_final_outcome(ros):

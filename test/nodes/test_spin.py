@@ -1,10 +1,14 @@
 """spin_until_interrupted on real rclpy executors (skipped where rclpy is not installed).
 
-Ctrl-C is simulated by a timer callback raising SIGINT: Python then raises
-KeyboardInterrupt in the main thread (this test's), which by then waits inside
-spin_until_interrupted while the executor spins in its own thread.
+Ctrl-C is simulated by a timer callback sending SIGINT to the process, as a terminal
+does: Python then raises KeyboardInterrupt in the main thread (this test's), which by then
+waits inside spin_until_interrupted while the executor spins in its own thread. Linux
+gives a signal sent to the process to its main thread, which wakes from its wait; raised
+in the callback's thread instead (``signal.raise_signal``), the handler waited for the main
+thread to notice it, and once in a few runs of test/nodes it never did (Python 3.11).
 """
 
+import os
 import signal
 import threading
 
@@ -41,7 +45,7 @@ def test_ctrl_c_ends_the_spin_and_leaves_no_thread_running(context, make_executo
     def tick():
         ticks.append(threading.current_thread().name)
         if len(ticks) == 3:
-            signal.raise_signal(signal.SIGINT)
+            os.kill(os.getpid(), signal.SIGINT)
 
     node.create_timer(PERIOD, tick)
     executor.add_node(node)

@@ -335,6 +335,29 @@ def test_a_cancel_after_slow_plans_stops_within_its_own_search_lead():
     assert not np.allclose(simulation.messages[-1].positions[0], PATH[-1])
 
 
+def test_a_motion_that_completes_while_its_stop_is_searched_is_not_said_to_stop():
+    simulation = Simulation(publish_rate=500.0)
+    request_id = simulation.submit(PATH)
+    simulation.run(0.5)
+    search = simulation.planner._first_stop
+
+    def stalled_search(timeline, earliest):     # the machine stalls it past the end
+        found = search(timeline, earliest)
+        simulation.run_until_idle()
+        return found
+
+    simulation.planner._first_stop = stalled_search
+    message = simulation.planner.cancel(simulation.now)
+    simulation.collect()
+    assert message.startswith("nothing was moving"), message
+    assert simulation.outcomes(request_id) == [Outcome.PLANNED, Outcome.COMPLETED]
+    simulation.run(0.1)
+    final = simulation.messages[-1]
+    assert np.allclose(final.positions[0], PATH[-1], atol=1e-12)
+    assert np.all(final.velocities == 0)
+    assert_each_request_ends_once(simulation)
+
+
 NAN = float("nan")
 BAD = [
     ({"positions": [[0.1, NAN, 0.0], [0.2, 0.2, 0.2]]}, "points[0].positions"),

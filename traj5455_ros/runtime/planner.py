@@ -229,10 +229,13 @@ class Planner:
 
     def _record_cancel(self, how: str, at_rest: float, now: float,
                        values: dict[str, str]) -> str:
-        for request_id in self._log.open_ids():
+        cancelled = self._log.open_ids()
+        for request_id in cancelled:
             self._record(request_id, Outcome.CANCELLED,
                          f"cancelled: {how}, at rest in {at_rest - now:.3g} s", now,
                          {"at_rest_time": self._label(at_rest), **values})
+        if not cancelled:       # the motion completed while its stop was searched
+            return "nothing was moving: the motion ended before the stop"
         return f"{how}: at rest in {at_rest - now:.3g} s"
 
     def reject(self, reason: str, now: float) -> int:
