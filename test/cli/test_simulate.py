@@ -101,6 +101,15 @@ def test_no_method_completing_is_exit_1_with_every_reason(cli, case_file):
     run.assert_one_line_error(1, "5455: rejected:", "spl3j: rejected:", "beyond max_velocity")
 
 
+def _task(repetitions):
+    """The shipped repetitive case as a document, with ``repetitions``."""
+    case = load_case_file(config_file("repetitive.yaml"))
+    return {"name": "task", "joint_names": list(case.joint_names), "repetitions": repetitions,
+            "speed_up": case.speed_up.tolist(), "cycle": case.cycle.tolist(),
+            "slow_down": case.slow_down.tolist(),
+            "limits": {"velocity": 0.225, "acceleration": 2.4, "jerk": 2.4}}
+
+
 def _bad_gantry(write):
     path = write("traj5455_gantry:\n  ros__parameters:\n    masses: [1.0, 2.0, 3.0]\n", "g.yaml")
     return ["simulate", write(SMALL), "--gantry-config", path]
@@ -121,6 +130,10 @@ BAD_INPUT = {
     "gantry parameter that does not fit the case": (_bad_gantry, "masses: need"),
     "a case not at rest": (lambda write: ["simulate", write(SMALL | {"start": {
         "velocity": 0.1}})], "start: the simulated gantry starts at rest"),
+    # refused once planned, not after simulating 600 s first (~100 s of computing each)
+    "a task longer than a simulated run": (
+        lambda write: ["simulate", write(_task(10_000)), "--methods", "5455"],
+        "repetitions: the planned motion ends"),
 }
 
 
@@ -136,13 +149,8 @@ def test_json_values_are_finite(circle_document):
 
 
 def test_a_repetitive_case_runs_as_the_planners_task(cli, tmp_path):
-    case = load_case_file(config_file("repetitive.yaml"))
-    document = {"name": "task", "joint_names": list(case.joint_names), "repetitions": 2,
-                "speed_up": case.speed_up.tolist(), "cycle": case.cycle.tolist(),
-                "slow_down": case.slow_down.tolist(),
-                "limits": {"velocity": 0.225, "acceleration": 2.4, "jerk": 2.4}}
     path = tmp_path / "task.yaml"
-    path.write_text(json.dumps(document))
+    path.write_text(json.dumps(_task(2)))
     run = cli("simulate", path, "--json", "--methods", "5555", "434")
     assert run.code == 0, run.err
     five, comparison = run.json()["results"]

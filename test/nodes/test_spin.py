@@ -2,10 +2,10 @@
 
 Ctrl-C is simulated by a timer callback sending SIGINT to the process, as a terminal
 does: Python then raises KeyboardInterrupt in the main thread (this test's), which by then
-waits inside spin_until_interrupted while the executor spins in its own thread. Linux
-gives a signal sent to the process to its main thread, which wakes from its wait; raised
-in the callback's thread instead (``signal.raise_signal``), the handler waited for the main
-thread to notice it, and once in a few runs of test/nodes it never did (Python 3.11).
+waits inside spin_until_interrupted while the executor spins in its own thread. Python's
+SIGINT handler is installed for the test, as ``spin.init`` installs it for a node: a
+process started in the background by a shell inherits SIGINT ignored (and then Python
+installs no handler), and the test hung so.
 """
 
 import os
@@ -27,6 +27,13 @@ PERIOD = 0.05       # s of the test timers
 
 
 @pytest.fixture
+def interruptible():
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+@pytest.fixture
 def context(monkeypatch):
     for name, value in LOOPBACK.items():
         monkeypatch.setenv(name, value)
@@ -37,7 +44,8 @@ def context(monkeypatch):
 
 
 @pytest.mark.parametrize("make_executor", [SingleThreadedExecutor, MultiThreadedExecutor])
-def test_ctrl_c_ends_the_spin_and_leaves_no_thread_running(context, make_executor):
+def test_ctrl_c_ends_the_spin_and_leaves_no_thread_running(interruptible, context,
+                                                           make_executor):
     executor = make_executor(context=context)
     node = rclpy.create_node("spun", context=context)
     ticks = []

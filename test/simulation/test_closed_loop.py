@@ -8,12 +8,13 @@ one period), and the gantry's own rates.
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from traj5455_ros.cases.case_file import load_case_file, parse_case
-from traj5455_ros.cases.case_request import case_request
+from traj5455_ros.cases.case_request import case_cycle, case_request
 from traj5455_ros.common.parameter_schema import ParameterError
 from traj5455_ros.core.timing import plan_min_time
 from traj5455_ros.core.stop import plan_stop
@@ -147,13 +148,27 @@ def test_a_rejected_request_ends_the_run_with_its_reason_and_no_score():
         execution_metrics(run, case.positions[-1])
 
 
-def test_a_run_without_a_final_outcome_stops_at_the_timeout():
+def test_a_plan_that_outlasts_the_runs_timeout_is_refused_at_once():
     case = parse_case(SMALL)
     setup = case_setup(case)
-    run = run_closed_loop(case_request(case), setup.planner, setup.gantry.make_model(),
-                          setup.gantry.joint_names, settle_time=0.1, timeout=0.2)
-    assert run.outcome is None and "timeout" in run.reason
-    assert run.times[-1] == pytest.approx(0.3, abs=2 * run.publish_period)
+    with pytest.raises(ClosedLoopError, match=r"^points: the planned motion ends ([\d.]+) s "
+                       r"into the run, beyond the 0.2 s") as refused:
+        run_closed_loop(case_request(case), setup.planner, setup.gantry.make_model(),
+                        setup.gantry.joint_names, settle_time=0.1, timeout=0.2)
+    planned = plan_min_time(case.positions, case.limits, method=setup.planner.method)
+    assert float(str(refused.value).split()[5]) == pytest.approx(planned.duration, rel=1e-5)
+
+
+@pytest.mark.parametrize("repetitions, field", [
+    (10_000, r"repetitions: the planned motion ends \d+ s into the run, beyond the 600 s"),
+    (0, r"repetitions: 0 repeats until cancelled; a simulated run lasts at most 600 s")])
+def test_a_repetitive_task_longer_than_the_timeout_is_refused_at_once(repetitions, field):
+    task = load_case_file(config_file("repetitive.yaml"))
+    request = replace(case_cycle(task, task.joint_names), repetitions=repetitions)
+    setup = case_setup(task)
+    with pytest.raises(ClosedLoopError, match=field):
+        run_closed_loop(request, setup.planner, setup.gantry.make_model(),
+                        setup.gantry.joint_names)
 
 
 def test_joints_are_matched_by_name_whatever_the_gantrys_order():

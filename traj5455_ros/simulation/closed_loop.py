@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..common.joints import joint_indices
-from ..runtime.cycle import CycleRequest
+from ..runtime.cycle import CycleRequest, first_cycles
 from ..core.errors import InputError
 from ..runtime.outcome import FINAL, Outcome, OutcomeEvent
 from ..runtime.parameters import PlannerParameters
@@ -125,6 +125,23 @@ def run_closed_loop(request: RequestData | CycleRequest,
         planner.close()
 
 
+def _check_fits(planned: OutcomeEvent, timeout: float) -> None:
+    """Refuse at once a plan that runs past ``timeout``: simulated to the end, it would
+    compute for minutes (600 s simulated: ~100 s here) only to report no outcome."""
+    values = planned.values
+    end = float(values["start_time"]) + float(values["total_time"])
+    field = "points"
+    if "repetitions" in values:     # the plan holds the task's first cycles
+        repetitions, field = int(values["repetitions"]), "repetitions"
+        if repetitions == 0:
+            raise ClosedLoopError(f"repetitions: 0 repeats until cancelled; a simulated run "
+                                  f"lasts at most {timeout:g} s")
+        end += (repetitions - first_cycles(repetitions)) * float(values["cycle_time"])
+    if end > timeout:
+        raise ClosedLoopError(f"{field}: the planned motion ends {end:.6g} s into the run, "
+                              f"beyond the {timeout:g} s a simulated run may last")
+
+
 def _run(planner: Planner, request: RequestData | CycleRequest, gantry: GantryModel,
          gantry_joints: tuple[str, ...], settle_time: float, timeout: float) -> ClosedLoopRun:
     parameters = planner.parameters
@@ -155,7 +172,11 @@ def _run(planner: Planner, request: RequestData | CycleRequest, gantry: GantryMo
             for message in planner.tick(now):
                 command = gantry_command(message.joint_names, message.positions[0],
                                          gantry_joints)
-            events.extend(planner.take_events())
+            taken = planner.take_events()
+            for event in taken:
+                if event.outcome is Outcome.PLANNED:
+                    _check_fits(event, timeout)
+            events.extend(taken)
             plans.extend(planner.take_plans())
             if done_at is None and (any(e.outcome in FINAL for e in events)
                                     or now_ns >= timeout_ns):
