@@ -5,7 +5,7 @@ impossible requests."""
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.optimize import minimize
@@ -338,6 +338,7 @@ def test_replanning_the_rest_of_a_plan_from_its_state_is_no_slower(running, via,
 @given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(3, 7),
        num_joints=st.integers(1, 3), method=st.sampled_from(SPLICE_METHODS),
        fraction=st.floats(0.01, 0.99))
+@example(seed=256, num_points=3, num_joints=2, method="545", fraction=0.27734375)  # 1 ulp
 def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_points, num_joints,
                                                                  method, fraction):
     rng = np.random.default_rng(seed)
@@ -352,10 +353,11 @@ def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_point
            <= 1 + GIVEN_TIMING_TOLERANCE)
     plan = plan_min_time(remaining, PAPER, method, start)
     assert_valid_plan(plan, remaining, state[1:], 0 * state[1:])
-    # the warm start adds a start to the same ones: never slower than either
+    # the warm start adds a start to the same ones: never slower than either (but for
+    # round-off: the same optimum reached from another start, 1 ulp apart, was seen)
     warm = plan_min_time(remaining, PAPER, method, start, initial_durations=durations)
     assert_valid_plan(warm, remaining, state[1:], 0 * state[1:])
-    assert warm.duration <= plan.duration
+    assert warm.duration <= plan.duration * (1 + 1e-12)
     # (moved exactly onto the limits if round-off left it a hair outside)
     assert warm.duration <= durations.sum() * (1 + 1e-8)
 
