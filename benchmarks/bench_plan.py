@@ -148,7 +148,7 @@ def main() -> None:
             repeats = repeats_for(num_points, args.quick)
             seconds, plan = median_seconds(
                 lambda: plan_min_time(points, limits, args.method), repeats)
-            ratios = plan.trajectory.piece_peaks[0] / np.array(LIMITS)[:, None, None]
+            ratios = plan.trajectory.piece_peaks / np.array(LIMITS)[:, None, None]
             binding = "/".join(str(int(n)) for n in (ratios >= BINDING).sum(axis=(1, 2)))
             one_interpolation, _ = median_seconds(
                 lambda: interpolate(points, plan.durations, args.method).peaks(), 20)

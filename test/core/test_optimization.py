@@ -92,7 +92,7 @@ def multistart_reference(points, method, start, end, rng, restarts=8):
         except PlanningError:       # a trial step too uneven to hold continuity
             pieces = METHODS[method].layout(len(z)).num_pieces
             return np.full(3 * pieces * points.shape[1], 1e6)
-        return (trajectory.piece_peaks[0] / limits[:, None, :]).ravel()
+        return (trajectory.piece_peaks / limits[:, None, :]).ravel()
 
     best = np.inf
     for _ in range(restarts):

@@ -13,7 +13,7 @@ from .assembly import COEFFICIENTS_PER_PIECE, FALLING, piece_knots
 from .errors import EvaluationError, PlanningError
 from .inputs import as_float_array
 from .methods import Layout
-from .peaks import piece_peaks
+from .peaks import peak_values
 
 # Tolerance on the time range, relative to the duration: a clock that reads the end
 # time back through a sum of floats may land a few ulps past it.
@@ -129,7 +129,7 @@ class Trajectory:
             error[:len(end_state), -1] += np.abs(ends[:len(end_state), -1] - end_state)
         # |q| at both ends and the middle (at most its largest over the piece), the peaks
         position = np.abs(sums[[0, 2 * orders, 3 * orders]]).max(axis=0)
-        values = np.concatenate([position[None], self.piece_peaks[0]])
+        values = np.concatenate([position[None], self.piece_peaks])
         beside = values.copy()
         np.maximum(values[:, :-1], values[:, 1:], out=beside[:, :-1])
         np.maximum(beside, _NEGLIGIBLE * values.max(axis=1, keepdims=True), out=beside)
@@ -179,14 +179,13 @@ class Trajectory:
         return np.stack([self.evaluate(t, d) for d in range(4)])
 
     @cached_property
-    def piece_peaks(self) -> tuple[np.ndarray, np.ndarray]:
-        """Peak |velocity|, |acceleration|, |jerk| per piece, (3, P, J), and where they
-        are (normalized time in the piece, (3, P, J))."""
-        return piece_peaks(self.normalized, self.piece_durations)
+    def piece_peaks(self) -> np.ndarray:
+        """Peak |velocity|, |acceleration|, |jerk| per piece, (3, P, J)."""
+        return peak_values(self.normalized, self.piece_durations)
 
     def peaks(self) -> Peaks:
         """Exact per-joint maxima of |velocity|, |acceleration| and |jerk|."""
-        return Peaks(*self.piece_peaks[0].max(axis=1))
+        return Peaks(*self.piece_peaks.max(axis=1))
 
     def as_ppoly(self) -> PPoly:
         """The trajectory as a scipy PPoly (breakpoints ``knots``, values (J,))."""

@@ -136,7 +136,7 @@ def sample_motion(motion: PlannedMotion, joint_names, period: float) -> Setpoint
 def _segment_words(trajectory: Trajectory, order: int, joint: int) -> str:
     """Where the worst peak of ``order`` for ``joint`` lies, as the segment between the
     motion's via points and the time_from_start it ends at."""
-    piece = int(np.argmax(trajectory.piece_peaks[0][order, :, joint]))
+    piece = int(np.argmax(trajectory.piece_peaks[order, :, joint]))
     breakpoints = trajectory.breakpoints
     middle = (trajectory.knots[piece] + trajectory.knots[piece + 1]) / 2
     segment = int(np.searchsorted(breakpoints, middle)) - 1

@@ -23,7 +23,7 @@ from ..assembly import COEFFICIENTS_PER_PIECE, FALLING, System
 from ..costs import Cost
 from ..errors import PlanningError
 from ..methods import Method
-from ..peaks import piece_peaks
+from ..peaks import peak_values, piece_peaks
 from ..trajectory import Trajectory
 from .progress import Watch
 
@@ -59,7 +59,7 @@ def solve_timing(problem: "TimingProblem", durations: np.ndarray, start: np.ndar
 
 def scan_ratios(problem: "TimingProblem", timings: np.ndarray) -> np.ndarray:
     """(K, 3, P, J) exact peak / limit ratios of K timings (K, S) with the problem's own
-    boundary state, through one piece_peaks call (its per-call overhead, not the
+    boundary state, through one peak_values call (its per-call overhead, not the
     arithmetic, dominates at planner sizes: a scan costs ~5x less than point by point)."""
     layout = problem.layout
     pieces, joints = layout.num_pieces, problem.num_joints
@@ -70,9 +70,9 @@ def scan_ratios(problem: "TimingProblem", timings: np.ndarray) -> np.ndarray:
     if ok.any():
         # the systems' piece durations: those the coefficients were solved with (the
         # knot-time differences, see assembly.piece_knots)
-        values, _ = piece_peaks(np.concatenate([entry[1] for entry in solved if entry]),
-                                np.concatenate([entry[0].piece_durations
-                                                for entry in solved if entry]))
+        values = peak_values(np.concatenate([entry[1] for entry in solved if entry]),
+                             np.concatenate([entry[0].piece_durations
+                                             for entry in solved if entry]))
         ratios[ok] = np.moveaxis(values.reshape(3, -1, pieces, joints), 1, 0) \
             / problem.limits[:, None, :]
     return ratios
