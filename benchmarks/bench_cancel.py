@@ -8,6 +8,9 @@ stream timer) runs throughout. In one run, each repeated ``--repeats`` times:
   1 s into its plan, and the short request sent at once: the time from the cancel to
   the short request's "planned", against the reference;
 * supersede: the short request sent 1 s into a long plan (no cancel);
+* burst: ``BURST`` short requests back to back on a ready worker: the time to the last
+  one's "planned" (each newer request stops the running plan only once the spare
+  process is ready, not by killing and respawning a process per request);
 * max_compute_time: a long plan with max_compute_time 1 s: the time from its start to
   its rejection, and to the short request's "planned" sent right then;
 * close: ``Planner.close()`` 1 s into a long plan.
@@ -34,6 +37,7 @@ from traj5455_ros.share import config_file
 
 JOINTS = ("x", "y", "z")
 _WARM_UP = 8.0      # s for both planner processes to import numpy and scipy
+BURST = 40          # requests in the burst case (the node test's burst)
 
 
 def random_walk(points: int) -> np.ndarray:
@@ -90,7 +94,8 @@ def main() -> None:
     long = request(random_walk(arguments.points))
 
     results: dict[str, list[float]] = {k: [] for k in (
-        "reference", "cancel", "supersede", "max_compute_time", "abandoned", "close")}
+        "reference", "cancel", "supersede", "burst", "max_compute_time", "abandoned",
+        "close")}
     lateness: dict[str, list[float]] = {"idle": [], "planning": []}
     for _ in range(arguments.repeats):
         parameters = PlannerParameters.from_values(
@@ -116,6 +121,11 @@ def main() -> None:
             results[case].append(planned_after(planner, planner.submit(short, since), since))
             planner.cancel(time.monotonic())
             time.sleep(_WARM_UP)      # the new spare
+        since = time.monotonic()
+        burst = [planner.submit(short, since) for _ in range(BURST)]
+        results["burst"].append(planned_after(planner, burst[-1], since))
+        planner.cancel(time.monotonic())
+        time.sleep(_WARM_UP)
         planner.update_parameters(parameters.replace({"max_compute_time": 1.0}))
         since = time.monotonic()
         slow = planner.submit(long, since)
@@ -141,6 +151,7 @@ def main() -> None:
     labels = {"reference": "short request, idle worker",
               "cancel": "cancel -> short request planned",
               "supersede": "newer request -> it is planned",
+              "burst": f"burst of {BURST} -> the last planned",
               "abandoned": "long plan start -> rejected (1 s)",
               "max_compute_time": "rejection -> short request planned",
               "close": "close() during a long plan"}

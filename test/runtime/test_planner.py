@@ -61,6 +61,7 @@ class KillableExecutor(ManualExecutor):
     def __init__(self, automatic=True):
         super().__init__(automatic)
         self.terminated = 0
+        self.ready = True       # as the spare: started, it can take a job
 
     def terminate(self):
         self.terminated += 1
@@ -355,6 +356,25 @@ def test_a_motion_that_completes_while_its_stop_is_searched_is_not_said_to_stop(
     final = simulation.messages[-1]
     assert np.allclose(final.positions[0], PATH[-1], atol=1e-12)
     assert np.all(final.velocities == 0)
+    assert_each_request_ends_once(simulation)
+
+
+def test_a_newer_request_stops_the_running_plan_once_the_spare_is_ready():
+    simulation = Simulation(automatic=False, killable=True)
+    simulation.executor.ready = False       # the spare process is still starting
+    first = simulation.submit(PATH)
+    second = simulation.submit(DETOUR)
+    simulation.tick()
+    assert simulation.outcomes(first) == [] and simulation.executor.terminated == 0
+    simulation.executor.ready = True
+    simulation.tick()
+    assert simulation.outcomes(first) == [Outcome.SUPERSEDED]
+    assert simulation.event(first, Outcome.SUPERSEDED).reason == \
+        "a newer request arrived while it was planned"
+    assert simulation.executor.terminated == 1
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    assert simulation.outcomes(second) == [Outcome.PLANNED, Outcome.COMPLETED]
     assert_each_request_ends_once(simulation)
 
 

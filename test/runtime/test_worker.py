@@ -110,6 +110,48 @@ def test_an_abandoned_job_is_reported_and_the_next_one_starts():
     assert finished.request_id == 2 and finished.result == ("planned", "next")
 
 
+class WarmingExecutor(HeldExecutor):
+    """A process executor's model: ``terminate`` drops its jobs, ``ready`` says whether
+    it has finished starting."""
+
+    def __init__(self):
+        super().__init__()
+        self.ready, self.terminated = False, False
+
+    def terminate(self):
+        self.terminated, self.held = True, []
+
+
+def test_a_newer_request_stops_the_running_job_only_once_the_spare_is_ready():
+    executors = []
+    worker = PlanningWorker(lambda: executors.append(WarmingExecutor()) or executors[-1],
+                            run=lambda job: ("planned", job))
+    running, spare = executors
+    worker.submit(1, lambda now: "long", now=0.0)
+    assert worker.submit(2, lambda now: "b", now=0.1) == []     # the spare still starts
+    assert worker.submit(3, lambda now: "c", now=0.2) == [2]    # replaces the waiting one
+    assert worker.poll(now=0.3) == [] and not running.terminated
+    spare.ready = True
+    (stopped,) = worker.poll(now=0.4)
+    assert (stopped.request_id, stopped.result, stopped.error, stopped.superseded) == \
+        (1, None, None, True)
+    assert running.terminated and worker._executor is spare and len(executors) == 3
+    spare.release()
+    (finished,) = worker.poll(now=0.5)
+    assert finished.request_id == 3 and finished.result == ("planned", "c")
+    # a running job that ends before the spare is ready leaves its process to the next
+    worker.submit(4, lambda now: "d", now=0.6)
+    worker.submit(5, lambda now: "e", now=0.7)
+    spare.release()
+    (superseded,) = worker.poll(now=0.8)
+    assert superseded.request_id == 4 and superseded.superseded
+    assert worker._executor is spare and [e.terminated for e in executors] == [True, False,
+                                                                                False]
+    spare.release()
+    (finished,) = worker.poll(now=0.9)
+    assert finished.request_id == 5 and finished.result == ("planned", "e")
+
+
 def alive(pid, within=5.0):
     """False once the process is gone (killed and reaped) within ``within`` s."""
     deadline = time.monotonic() + within
@@ -145,9 +187,12 @@ def test_a_running_process_job_is_killed_and_the_spare_takes_the_next():
         worker.submit(2, lambda now: 0.0, now=0.0)
         (finished,) = wait_for(worker)
         assert finished.request_id == 2 and finished.error is None
-        # a newer request stops a running one the same way
+        # a newer request stops a running one the same way, once the spare is ready
         worker.submit(3, lambda now: 600, now=0.0)
         running = worker._executor.pid
+        deadline = time.monotonic() + 30
+        while not worker._spare.ready and time.monotonic() < deadline:
+            time.sleep(0.01)
         assert worker.submit(4, lambda now: 0.0, now=0.0) == [3]
         assert not alive(running)
         (finished,) = wait_for(worker)

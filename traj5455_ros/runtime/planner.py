@@ -425,6 +425,10 @@ class Planner:
     def _finish_planning(self, finished: Finished, now: float) -> None:
         request_id, result = finished.request_id, finished.result
         request = self._requests.pop(request_id)
+        if result is None and finished.error is None:       # stopped for a newer one
+            self._record(request_id, Outcome.SUPERSEDED,
+                         "a newer request arrived while it was planned", now)
+            return
         if result is not None:
             self._lead.record(result.compute_seconds)
             self._last_compute = result.compute_seconds

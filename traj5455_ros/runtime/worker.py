@@ -9,7 +9,9 @@ A running job is stopped — by a cancel, a newer request, or ``max_compute_time
 the executor can ``terminate``: the process executor kills its process (SLSQP has no
 hook to interrupt it, and a 5000-point plan runs for minutes) and a warm spare process,
 started beforehand, takes the next job at once while a new spare starts in the
-background. A thread cannot be killed: there the job runs on, its result dropped, until
+background. A newer request stops it only once that spare is ready (has imported numpy
+and scipy); until then the running job goes on, and the newer one takes its process if
+it ends first. A thread cannot be killed: there the job runs on, its result dropped, until
 it ends or the optimizer abandons it at ``max_compute_time`` (``bounds.py``), and the next
 job waits for it.
 
@@ -42,8 +44,8 @@ _NICENESS = 5      # the planner process's priority below the node's
 @dataclass(frozen=True)
 class Finished:
     """A request whose planning ended: ``result``, or ``error`` when its job could not
-    be built or was abandoned; ``superseded``: a newer request arrived while it was
-    planned."""
+    be built or was abandoned, or neither when it was stopped for a newer request;
+    ``superseded``: a newer request arrived while it was planned."""
 
     request_id: int
     result: JobResult | None
@@ -95,11 +97,16 @@ class ProcessExecutor(Executor):
         self._reader = threading.Thread(target=self._read, name="traj5455-planner-results",
                                         daemon=True)
         self._reader.start()
-        self.submit(_warm_up)
+        self._warm = self.submit(_warm_up)
 
     @property
     def pid(self) -> int:
         return self._process.pid
+
+    @property
+    def ready(self) -> bool:
+        """True once the process has imported numpy and scipy and waits for calls."""
+        return self._warm.done()
 
     def submit(self, fn, /, *args, **kwargs) -> Future:
         with self._lock:
@@ -220,17 +227,25 @@ class PlanningWorker:
     def submit(self, request_id: int, build: Callable[[float], PlanningJob],
                now: float) -> list[int]:
         """Plan the request whose job ``build(now)`` makes when it starts; returns the ids
-        it superseded: a waiting request, and a running one when it can be stopped."""
+        it superseded: a waiting request, and a running one when it can be stopped now."""
         self._newest = max(self._newest, request_id)
         superseded = []
         if self._pending is not None:
             superseded.append(self._pending[0])
         self._pending = (request_id, build)
-        if self._running is not None and self.stops_running_jobs:
+        if self._takes_over():
             superseded.append(self._stop_running())
         if self._running is None:
             self._start_pending(now)
         return superseded
+
+    def _takes_over(self) -> bool:
+        """True when the running job is to be stopped for the waiting one: a spare is
+        ready to take it. A spare still importing would make the waiting job wait as
+        long, and a burst of requests would kill and respawn a process per request; the
+        running job goes on meanwhile, and is stopped once the spare is ready (poll)."""
+        return (self._running is not None and self._pending is not None
+                and self.stops_running_jobs and getattr(self._spare, "ready", True))
 
     def poll(self, now: float) -> list[Finished]:
         """Requests whose planning ended since the last poll; starts the waiting one."""
@@ -256,6 +271,8 @@ class PlanningWorker:
                 request_id, None, f"max_compute_time: still planning after "
                 f"{self.max_compute_time:g} s; abandoned (send fewer via points, or raise "
                 f"max_compute_time)", request_id < self._newest))
+        elif self._takes_over():
+            finished.append(Finished(self._stop_running(), None, None, True))
         if self._running is None and self._pending is not None:
             self._start_pending(now)
         finished.extend(self._ready)
