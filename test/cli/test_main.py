@@ -54,3 +54,22 @@ def test_no_subcommand_imports_another():
         siblings = {module for module in imported
                     if module.rsplit(".", 1)[-1] in set(SUBCOMMANDS) - {name}}
         assert not siblings, f"{name} imports {siblings}"
+
+
+TOO_FAST = {"joint_names": ["x"], "positions": [[0.0], [0.1]],
+            "limits": {"velocity": 1.0, "acceleration": 1.0, "jerk": 1.0},
+            "start": {"velocity": 5.0}}
+TOO_FAR = {"joint_names": ["x"], "positions": [[0.0], [1e300]],
+           "limits": {"velocity": 1.0, "acceleration": 1.0, "jerk": 1.0}}
+
+
+@pytest.mark.parametrize("command, document, code, words", [
+    ("plan", TOO_FAST, 1, "infeasible: start.velocity: joint 0 is 5"),
+    ("plan", TOO_FAR, 2, "positions: must be at most 1e+100"),
+    ("compare", TOO_FAST, 1, "no method could plan the case: spl3j: start.velocity"),
+    ("simulate", TOO_FAR, 1, "no method completed the case: 5455: rejected: points:")])
+def test_an_error_of_planning_a_case_names_its_file_first(cli, case_file, command, document,
+                                                         code, words):
+    path = case_file(document, "mine.yaml")
+    run = cli(command, path, *(["--methods", "5455"] if command == "simulate" else []))
+    run.assert_one_line_error(code, f"error: {path}: {words}")

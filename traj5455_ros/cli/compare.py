@@ -8,7 +8,7 @@ import argparse
 from traj5455_ros.core.comparison import compare_methods
 
 from .arguments import add_comparison_arguments, joint_to_plot, via_point_case
-from .errors import no_method_planned
+from .errors import naming_the_case, no_method_planned
 from .output import print_report
 from .plotting import plot_method_comparison
 from .tables import comparison_document, comparison_table
@@ -40,10 +40,12 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     case = via_point_case(args.case)
     joint = joint_to_plot(args, case)
-    results = compare_methods(case.positions, case.limits, args.methods, case.start, case.end)
-    error = no_method_planned(results)
-    if error:
-        raise error
+    with naming_the_case(args.case):
+        results = compare_methods(case.positions, case.limits, args.methods, case.start,
+                                  case.end)
+        error = no_method_planned(results)
+        if error:
+            raise error
     if args.plot:
         plot_method_comparison(args.plot, case, results, joint)
     print_report(args, comparison_table(case, results), comparison_document(case, results))

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 from traj5455_ros.core.comparison import MethodResult
-from traj5455_ros.core.errors import Traj5455Error
+from traj5455_ros.core.errors import InfeasibleError, InputError, Traj5455Error
 from traj5455_ros.simulation.method_comparison import SimulationResult
 
 EXIT_INFEASIBLE = 1     # well-formed input for which no timing exists
@@ -34,3 +36,16 @@ def no_method_completed(results: list[SimulationResult]) -> CliError | None:
         return None
     return CliError("no method completed the case: "
                     + "; ".join(f"{r.method}: {r.error}" for r in results), EXIT_INFEASIBLE)
+
+
+@contextmanager
+def naming_the_case(source):
+    """Errors of planning or running a case name its file first, as errors reading it do."""
+    try:
+        yield
+    except CliError as error:
+        raise CliError(f"{source}: {error}", error.exit_code) from None
+    except InfeasibleError as error:
+        raise CliError(f"{source}: infeasible: {error}", EXIT_INFEASIBLE) from None
+    except InputError as error:
+        raise CliError(f"{source}: {error}") from None

@@ -13,7 +13,7 @@ from traj5455_ros.core.methods import METHODS
 
 from .arguments import (DEFAULT_METHOD, add_case_argument, add_json_argument,
                         add_plot_argument, positive_number)
-from .errors import CliError
+from .errors import CliError, naming_the_case
 from .output import QUANTITY_NAMES, format_table, quantity_unit, write_json, write_samples_csv
 from .plotting import plot_trajectory, require_figure_file
 
@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(case, RepetitiveCase) and args.cost != "time":
         raise CliError(f"--cost: a repetitive case is planned for minimum time only, "
                        f"got {args.cost!r}")
-    with ProgressBar() as bar:
+    with ProgressBar() as bar, naming_the_case(args.case):
         planned = plan_case(case, args.method or case.method or DEFAULT_METHOD, args.cost,
                             progress=bar.update)
     notes = []

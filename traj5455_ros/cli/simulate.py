@@ -11,7 +11,7 @@ from traj5455_ros.simulation.method_comparison import simulate_methods
 
 from .arguments import (GANTRY_CONFIG, PLANNER_CONFIG, add_comparison_arguments, joint_to_plot,
                         node_file_setup)
-from .errors import no_method_completed
+from .errors import naming_the_case, no_method_completed
 from .output import print_report
 from .plotting import plot_simulation
 from .tables import simulation_document, simulation_table
@@ -55,10 +55,11 @@ def run(args: argparse.Namespace) -> int:
     case = load_case_file(args.case)
     joint = joint_to_plot(args, case)
     setup = node_file_setup(case, args.planner_config, args.gantry_config)
-    results = simulate_methods(case, args.methods, setup)
-    error = no_method_completed(results)
-    if error:
-        raise error
+    with naming_the_case(args.case):
+        results = simulate_methods(case, args.methods, setup)
+        error = no_method_completed(results)
+        if error:
+            raise error
     if args.plot:
         plot_simulation(args.plot, case, results, joint)
     print_report(args, simulation_table(case, results, setup),
