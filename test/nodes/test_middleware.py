@@ -12,7 +12,8 @@ from traj5455_ros.nodes import middleware
 @pytest.fixture
 def cyclone_library(tmp_path):
     (tmp_path / "lib").mkdir()
-    (tmp_path / "lib" / "librmw_cyclonedds_cpp.so").touch()
+    for name in ("rmw_cyclonedds_cpp", "rmw_implementation"):
+        (tmp_path / "lib" / f"lib{name}.so").touch()
     return tmp_path
 
 
@@ -40,3 +41,11 @@ def test_fast_dds_otherwise(tmp_path, monkeypatch):
     environ = {"LD_LIBRARY_PATH": str(tmp_path)}
     assert middleware.loopback_environment(environ) == {
         "RMW_IMPLEMENTATION": middleware.FAST_DDS, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+
+
+def test_fast_dds_where_rcl_cannot_choose_cyclone(cyclone_library, tmp_path, monkeypatch):
+    # the PyPI wheels: no rmw_implementation, rcl linked to Fast DDS (Cyclone: exit 102)
+    monkeypatch.setattr(middleware.sys, "prefix", str(tmp_path))
+    (cyclone_library / "lib" / "librmw_implementation.so").unlink()
+    environ = {"LD_LIBRARY_PATH": str(cyclone_library / "lib")}
+    assert middleware.chosen(environ) == middleware.FAST_DDS

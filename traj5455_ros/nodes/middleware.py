@@ -8,7 +8,10 @@ default, the one the PyPI wheels carry) otherwise.
 "Installed" means what rmw_implementation will manage to load: it dlopens
 ``librmw_<name>.so`` by name, so the library must sit in a directory of
 ``LD_LIBRARY_PATH`` (a sourced ROS install, or the wheels' bootstrapper, which adds
-``<venv>/lib``) or under a prefix of ``AMENT_PREFIX_PATH``.
+``<venv>/lib``) or under a prefix of ``AMENT_PREFIX_PATH`` — and rmw_implementation itself
+must be there: the PyPI wheels carry none (their rcl is linked to Fast DDS), and with them
+``RMW_IMPLEMENTATION=rmw_cyclonedds_cpp`` ends rcl at start-up (exit 102), wherever a Cyclone
+library lies.
 
 Loopback: ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` is enough for Fast DDS (tcpdump on the
 external interface saw no packet); Cyclone still advertises the external address with it
@@ -42,8 +45,9 @@ def _library_directories(environ: Mapping[str, str]) -> list[Path]:
 
 def is_installed(rmw: str, environ: Mapping[str, str] = os.environ) -> bool:
     """Can rmw_implementation load middleware ``rmw`` in a process with ``environ``?"""
-    return any((directory / f"lib{rmw}.so").is_file()
-               for directory in _library_directories(environ))
+    directories = _library_directories(environ)
+    return all(any((directory / f"lib{name}.so").is_file() for directory in directories)
+               for name in (rmw, "rmw_implementation"))
 
 
 def chosen(environ: Mapping[str, str] = os.environ) -> str:
