@@ -139,11 +139,9 @@ class Subscriber:
                                       lambda _: self.diagnostics.append(time.monotonic()), 10)
         self.node.create_subscription(JointState, "/joint_states", self._on_state, 100)
         self.outcomes: list[tuple[str, str]] = []       # (request id, outcome word)
-        self.node.create_subscription(
-            DiagnosticStatus, "/traj5455_planner/outcome",
-            lambda status: self.outcomes.append((next(
-                (kv.value for kv in status.values if kv.key == "request_id"), "?"),
-                status.message)), 1000)
+        self.reasons: list[str] = []                    # each outcome's reason
+        self.node.create_subscription(DiagnosticStatus, "/traj5455_planner/outcome",
+                                      self._on_outcome, 1000)
         self.requests = self.node.create_publisher(
             JointTrajectory, "/traj5455_planner/via_points", REQUEST_QOS)
         self.executor = SingleThreadedExecutor()
@@ -155,6 +153,11 @@ class Subscriber:
     def _on_stream(self, message) -> None:
         self.stream_stamps.append(message.header.stamp.sec * 1_000_000_000
                                   + message.header.stamp.nanosec)
+
+    def _on_outcome(self, status) -> None:
+        values = {kv.key: kv.value for kv in status.values}
+        self.reasons.append(values.get("reason", ""))
+        self.outcomes.append((values.get("request_id", "?"), status.message))
 
     def _on_state(self, message) -> None:
         self.states += 1
@@ -262,8 +265,10 @@ def main() -> int:
             streaming_cpu.append((cpu_seconds(planner.pid) - cpu_start)
                                  / (time.monotonic() - motion_start))
             words.append(tuple(final_outcome(subscriber.outcomes, rid) for rid in ids))
-            if words[-1] != ("superseded", "completed") and len(words) > 1:
-                print(f"run {len(words) - 1}: outcomes {subscriber.outcomes[seen:]}", flush=True)
+            if words[-1] != ("superseded", "completed"):
+                print(f"run {len(words) - 1 or 'cold'}: outcomes "
+                      f"{list(zip(subscriber.outcomes[seen:], subscriber.reasons[seen:]))}",
+                      flush=True)
             time.sleep(0.5)
         loop_seconds = time.monotonic() - loop_start
         others_loop = busiest_other_processes(everything, {os.getpid(), planner.pid, gantry.pid},
