@@ -13,7 +13,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from traj5455_ros.core import BoundaryState, Limits, PlanningError, interpolate, peak_ratios
+from traj5455_ros.core import (BoundaryState, Limits, PlanningError, interpolate, peak_ratios,
+                              plan_min_time)
+from traj5455_ros.core.methods import METHODS
 
 TOLERANCE = 1e-9
 
@@ -104,6 +106,22 @@ def test_the_exported_trajectory_stays_within_the_peaks_it_reports(seed):
 def test_degenerate_timings_are_refused_naming_the_durations(durations):
     with pytest.raises(PlanningError, match="^durations: "):
         interpolate([[0.0], [1.0], [2.0], [3.0]], durations)
+
+
+@pytest.mark.parametrize("method, points", [(method, points) for method in METHODS
+                                            for points in (10, 30)]
+                         + [("5455", 200), ("5555", 200)])
+def test_a_straight_line_at_constant_speed_plans(method, points):
+    # its acceleration is ~1e-8 beside a largest 2.4 mid-path, where the knots meet to
+    # rounding (1.7e-16): refused before as "too uneven", a FollowJointTrajectory goal
+    # of 30 samples along a line among them
+    start = np.array([0.123456, 0.987654, 0.0456])
+    positions = np.linspace(start, start + [0.0, -0.9, 0.0], points)
+    limits = Limits(0.225, 2.4, 2.4)
+    plan = plan_min_time(positions, limits, method=method)
+    assert peak_ratios(plan.trajectory, limits).max() <= 1 + 1e-9
+    assert np.allclose(plan.trajectory.evaluate(plan.trajectory.knots, 0)[:, [0, 2]],
+                       start[[0, 2]], rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("method", ["5555", "bspl5j"])

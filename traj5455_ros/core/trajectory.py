@@ -133,8 +133,15 @@ class Trajectory:
         beside = values.copy()
         np.maximum(values[:, :-1], values[:, 1:], out=beside[:, :-1])
         np.maximum(beside, _NEGLIGIBLE * values.max(axis=1, keepdims=True), out=beside)
+        # the solve leaves each coefficient a few ulps of its piece's largest one off: what
+        # that makes of derivative m beside a knot is rounding, not a break (a straight
+        # line at constant speed: accelerations of 1e-8 whose knots meet to 1e-14 of 2.4)
+        solved = (_EVALUATION_ROUNDING * np.abs(rows).max(axis=0).reshape(pieces, joints)
+                  * per_second)
+        np.maximum(solved[:, :-1], solved[:, 1:], out=solved[:, :-1])
+        allowed = np.maximum(CONTINUITY_TOLERANCE * beside, solved)
         broken = (_joined_orders(self.layout)
-                  & (error > CONTINUITY_TOLERANCE * beside + _SUBNORMAL * per_second))
+                  & (error > allowed + _SUBNORMAL * per_second))
         if broken.any():
             order, piece, joint = np.unravel_index(np.argmax(broken), broken.shape)
             neighbours = h[max(piece - 1, 0):piece + 2]

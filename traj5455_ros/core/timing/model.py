@@ -223,7 +223,12 @@ class TimingProblem:
     def point(self, z: np.ndarray) -> TimingPoint:
         state = (z[self.num_segments:].reshape(3, -1) * self.limits
                  if self.free_cycle_state else None)
-        return TimingPoint(self, np.exp(z[:self.num_segments]), state)
+        # SLSQP's line search may try a step whose durations overflow (a 200-point straight
+        # line from rest did): infinite durations are refused where they are evaluated, as
+        # any unusable trial is, and warn no one
+        with np.errstate(over="ignore"):
+            durations = np.exp(z[:self.num_segments])
+        return TimingPoint(self, durations, state)
 
     def bounds(self, start: TimingPoint) -> list | None:
         """SLSQP bounds: the state bound; log durations within ±_LOG_BOUND of the start
