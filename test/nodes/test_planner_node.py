@@ -113,6 +113,15 @@ def test_plan_service_streams_publishes_the_plan_and_reports_outcomes(ros):
     assert wait_for(lambda: [w for w, _ in probe.words()[before:]] == ["planned", "completed"])
     message, values = probe.words()[before]
     assert values["method"] == "5455" and float(values["total_time"]) > 0
+
+    def at_rest_at_the_end():
+        last = probe.stream[-1].points if probe.stream else []
+        return last and last[0].positions.tolist() == pytest.approx([0.02, 0.01, 0.0]) \
+            and all(v == 0 for point in last for v in point.velocities)
+
+    # the outcome and the stream are separate topics: the stream's last messages may be
+    # taken after the "completed" (seen on a busy machine: 4 of them by then)
+    assert wait_for(at_rest_at_the_end)
     stream = list(probe.stream)
     assert len(stream) > 10 and stream[-1].joint_names == ["x", "y", "z"]
     final = stream[-1].points
