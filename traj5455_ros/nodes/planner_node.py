@@ -19,7 +19,7 @@ Interfaces (~ is the node's namespace):
 * pub ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): node state at 1 Hz.
 
 Threads: the stream is a thread of its own. While a request is open or a motion runs it
-wakes on the node's clock (a plain sleep; ``Clock.sleep_until`` under simulated time)
+wakes on the node's clock (``Clock.sleep_until``: simulated time too)
 ``FEEDBACK_POLLS_PER_TICK`` times per stream period, takes the waiting feedback messages
 from the subscription each time and, on the last of them, ticks and publishes; idle, it
 takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input wakes it. It never waits behind a callback, and hands the publication of plans and
@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import sys
 import threading
-import time
 
 from rclpy.duration import Duration
 from rclpy.exceptions import NotInitializedException
@@ -236,7 +235,7 @@ class PlannerNode(Node):
                     due, poll = clock.now(), 0
                     continue
                 due = max(due + step, clock.now())
-                if not (self._sleep_until(clock, due) and self._streaming):
+                if not (clock.sleep_until(due, self.context) and self._streaming):
                     continue
                 self._take_feedback()
                 poll = (poll + 1) % FEEDBACK_POLLS_PER_TICK
@@ -247,19 +246,6 @@ class PlannerNode(Node):
         except BaseException as error:  # noqa: BLE001 — raised again in the executor
             self._stream_failure = error
             self._stream_failed.trigger()
-
-    def _sleep_until(self, clock, due) -> bool:
-        """Sleep until ``due`` on the node's clock; False if woken early (shutdown, or the
-        time source changed). Clock.sleep_until costs ~120 µs of CPU a call, 5 % of a core
-        at FEEDBACK_POLLS_PER_TICK × 100 Hz: it is kept for simulated time, where only the
-        clock knows when ``due`` comes; otherwise ROS time is the system time, and a plain
-        sleep (~12 µs) waits as long."""
-        if clock.ros_time_is_active:
-            return clock.sleep_until(due, self.context)
-        remaining = (due - clock.now()).nanoseconds * 1e-9
-        if remaining > 0:
-            time.sleep(remaining)
-        return True
 
     def _take_feedback(self) -> None:
         """Hand every feedback message waiting in the subscription to the runtime."""
