@@ -138,8 +138,7 @@ class Subscriber:
         self.node.create_subscription(DiagnosticArray, "/diagnostics",
                                       lambda _: self.diagnostics.append(time.monotonic()), 10)
         self.node.create_subscription(JointState, "/joint_states", self._on_state, 100)
-        self.outcomes: list[tuple[str, str]] = []       # (request id, outcome word)
-        self.reasons: list[str] = []                    # each outcome's reason
+        self.outcomes: list[tuple[str, str, str]] = []  # (request id, outcome word, reason)
         self.node.create_subscription(DiagnosticStatus, "/traj5455_planner/outcome",
                                       self._on_outcome, 1000)
         self.requests = self.node.create_publisher(
@@ -156,8 +155,8 @@ class Subscriber:
 
     def _on_outcome(self, status) -> None:
         values = {kv.key: kv.value for kv in status.values}
-        self.reasons.append(values.get("reason", ""))
-        self.outcomes.append((values.get("request_id", "?"), status.message))
+        self.outcomes.append((values.get("request_id", "?"), status.message,
+                              values.get("reason", "")))
 
     def _on_state(self, message) -> None:
         self.states += 1
@@ -191,8 +190,8 @@ def run_send(environment: dict[str, str]) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
-def final_outcome(outcomes: list[tuple[str, str]], request_id: str) -> str:
-    finals = [word for rid, word in outcomes if rid == request_id
+def final_outcome(outcomes: list[tuple[str, str, str]], request_id: str) -> str:
+    finals = [word for rid, word, _ in outcomes if rid == request_id
               and word in {outcome.value for outcome in FINAL}]
     return finals[-1] if len(finals) == 1 else f"{finals} (not one final outcome)"
 
@@ -257,7 +256,7 @@ def main() -> int:
             first.communicate(timeout=90)
             ids = []
             while time.monotonic() < motion_start + 60:
-                ids = sorted({rid for rid, _ in subscriber.outcomes[seen:]}, key=int)
+                ids = sorted({rid for rid, _, _ in subscriber.outcomes[seen:]}, key=int)
                 if len(ids) == 2 and final_outcome(subscriber.outcomes, ids[1]) in (
                         outcome.value for outcome in FINAL):
                     break
@@ -266,8 +265,7 @@ def main() -> int:
                                  / (time.monotonic() - motion_start))
             words.append(tuple(final_outcome(subscriber.outcomes, rid) for rid in ids))
             if words[-1] != ("superseded", "completed"):
-                print(f"run {len(words) - 1 or 'cold'}: outcomes "
-                      f"{list(zip(subscriber.outcomes[seen:], subscriber.reasons[seen:]))}",
+                print(f"run {len(words) - 1 or 'cold'}: outcomes {subscriber.outcomes[seen:]}",
                       flush=True)
             time.sleep(0.5)
         loop_seconds = time.monotonic() - loop_start

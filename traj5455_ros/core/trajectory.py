@@ -116,7 +116,8 @@ class Trajectory:
         orders = _CHECKED_ORDERS
         # coefficient-major (6, P·J) and its magnitudes: every sum below in one product
         rows = np.moveaxis(self.normalized, 1, 0).reshape(COEFFICIENTS_PER_PIECE, -1)
-        sums = (_END_SUMS @ np.concatenate([rows, np.abs(rows)])).reshape(-1, pieces, joints)
+        magnitudes = np.abs(rows)
+        sums = (_END_SUMS @ np.concatenate([rows, magnitudes])).reshape(-1, pieces, joints)
         # (orders, P, J) in seconds: each derivative at the piece's end, the magnitude of
         # the terms summed for it, and what the piece starts with
         per_second = h[None, :, None] ** -np.arange(orders)[:, None, None]
@@ -136,7 +137,7 @@ class Trajectory:
         # the solve leaves each coefficient a few ulps of its piece's largest one off: what
         # that makes of derivative m beside a knot is rounding, not a break (a straight
         # line at constant speed: accelerations of 1e-8 whose knots meet to 1e-14 of 2.4)
-        solved = (_EVALUATION_ROUNDING * np.abs(rows).max(axis=0).reshape(pieces, joints)
+        solved = (_EVALUATION_ROUNDING * magnitudes.max(axis=0).reshape(pieces, joints)
                   * per_second)
         np.maximum(solved[:, :-1], solved[:, 1:], out=solved[:, :-1])
         allowed = np.maximum(CONTINUITY_TOLERANCE * beside, solved)
