@@ -5,7 +5,10 @@ own, beside a probe node; start-up and Ctrl-C are checked on subprocesses.
 """
 
 import signal
+import threading
+import time
 
+import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -13,6 +16,8 @@ rclpy = pytest.importorskip("rclpy")
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile  # noqa: E402
+from builtin_interfaces.msg import Time  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
@@ -187,6 +192,59 @@ def test_a_burst_of_requests_loses_none_each_ends_in_exactly_one_final_outcome(r
     assert len(seen) == burst and set(ends) == seen
     assert all(len(words) == 1 for words in ends.values()), ends
     assert ends[max(ends, key=int)] == ["completed"]        # the newest one ran
+
+
+def test_under_simulated_time_the_stream_ticks_on_the_clock_topic():
+    """use_sim_time: the stream wakes on /clock, here running at half the wall clock's
+    rate from 1000 s, and stamps the simulated grid (a planner of its own, namespaced
+    apart from the module's)."""
+    session, stop = Session(DOMAIN), threading.Event()
+    rate, sim_start = 0.5, 1000.0
+    publisher = session.node("sim_clock").create_publisher(Clock, "/clock", 10)
+
+    def publish_clock():
+        wall_start = time.monotonic()
+        while not stop.is_set():
+            sec, fraction = divmod(sim_start + rate * (time.monotonic() - wall_start), 1.0)
+            publisher.publish(Clock(clock=Time(sec=int(sec), nanosec=int(fraction * 1e9))))
+            time.sleep(0.001)
+
+    ticking = threading.Thread(target=publish_clock, daemon=True)
+    ticking.start()
+    planner = session.add(PlannerNode(context=session.context, namespace="sim",
+                                      parameter_overrides=[Parameter("use_sim_time", value=True),
+                                                           Parameter("worker", value="thread")]))
+    try:
+        probe = session.node("sim_probe")
+        stream, outcomes = [], []
+        probe.create_subscription(JointTrajectory, "/sim/traj5455_planner/joint_trajectory",
+                                  stream.append, 1000)
+        probe.create_subscription(DiagnosticStatus, "/sim/traj5455_planner/outcome",
+                                  outcomes.append, 100)
+        requests = probe.create_publisher(JointTrajectory, "/sim/traj5455_planner/via_points",
+                                          REQUEST_QOS)
+        assert wait_for(lambda: requests.get_subscription_count() > 0
+                        and planner._now() > sim_start - 100)
+        requests.publish(JointTrajectory(joint_names=["x", "y", "z"], points=[
+            JointTrajectoryPoint(positions=[0.0, 0.0, 0.0]),
+            JointTrajectoryPoint(positions=[0.02, 0.01, 0.0])]))
+        words = lambda: {status.message: {kv.key: kv.value for kv in status.values}  # noqa
+                         for status in outcomes}
+        assert wait_for(lambda: "completed" in words(), timeout=3 * TIMEOUT), words()
+        assert wait_for(lambda: len(stream) > 1 and not any(stream[-1].points[-1].velocities))
+        planned = words()["planned"]
+        start, total = float(planned["start_time"]), float(planned["total_time"])
+        stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in stream])
+        assert sim_start <= stamps[0] and stamps[0] <= start + 0.01
+        assert stamps[-1] >= start + total - 0.01
+        # one message per 10 ms of simulated time (20 ms of the wall clock), none repeated
+        assert np.all(np.diff(stamps) > 0.005)
+        assert len(stamps) >= 0.8 * (stamps[-1] - stamps[0]) / 0.01
+    finally:
+        stop.set()
+        ticking.join()
+        planner.close()
+        session.close()
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])

@@ -10,7 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from traj5455_ros.core import interpolate
-from traj5455_ros.runtime.stream import StreamSchedule, sample_segments
+from traj5455_ros.runtime.stream import (TICK_PHASE, PollSchedule, StreamSchedule, grid_index,
+                                       sample_segments)
 from traj5455_ros.runtime.timeline import Segment, Timeline
 
 JOINTS = ("a", "b")
@@ -135,3 +136,45 @@ def test_timeline_rests_between_and_after_segments_and_splices_cut(trajectory):
     assert timeline.end_time == pytest.approx(cut + trajectory.duration)
     ended = timeline.advance(cut + 0.1)
     assert [s.request_id for s in ended] == [1] and timeline.request_ids() == {2}
+
+
+def _woken(schedule, start, lateness):
+    """Clock times of a thread that sleeps until each ``next_wake`` and wakes
+    ``lateness[k]`` s after it; (wake-up times, the grid indices it ticked)."""
+    now, wakes, ticked = start, [], []
+    for late in lateness:
+        now = schedule.next_wake(now) + late
+        wakes.append(now)
+        if schedule.tick_due(now):
+            ticked.append(grid_index(now, schedule.period))
+    return np.array(wakes), ticked
+
+
+@given(start=st.floats(0.0, 1e4), rate=st.sampled_from([50.0, 100.0, 250.0, 1000.0]),
+       polls=st.integers(1, 8), seed=st.integers(0, 2**32 - 1))
+def test_ticks_stamp_consecutive_grid_times_while_late_by_less_than_a_period(
+        start, rate, polls, seed):
+    period = 1.0 / rate
+    lateness = np.random.default_rng(seed).uniform(0.0, 0.9 * (1 - TICK_PHASE) * period, 200)
+    wakes, ticked = _woken(PollSchedule(period, polls), start, lateness)
+    assert np.all(np.diff(wakes) > 0)
+    assert np.array_equal(np.diff(ticked), np.ones(len(ticked) - 1))
+
+
+@given(start=st.floats(0.0, 1e4), polls=st.integers(1, 8), seed=st.integers(0, 2**32 - 1))
+def test_however_late_the_thread_no_two_ticks_share_a_stamp(start, polls, seed):
+    period = 0.01
+    lateness = np.random.default_rng(seed).exponential(0.5 * period, 300)
+    wakes, ticked = _woken(PollSchedule(period, polls), start, lateness)
+    assert np.all(np.diff(ticked) >= 1)
+    # and a period with a wake-up in it has its tick
+    assert set(ticked) == {grid_index(t, period) for t in wakes}
+
+
+def test_on_time_the_thread_wakes_polls_per_tick_times_a_period_just_after_each_grid_time():
+    period, polls = 0.01, 4
+    wakes, ticked = _woken(PollSchedule(period, polls), 3.0, np.zeros(40))
+    assert np.allclose(np.diff(wakes), period / polls)
+    tick_wakes = wakes[[grid_index(t, period / polls) % polls == 0 for t in wakes]]
+    assert np.allclose(tick_wakes % period, TICK_PHASE * period)
+    assert len(ticked) == 10

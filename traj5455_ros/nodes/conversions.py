@@ -52,8 +52,11 @@ class ClockEpoch:
     def seconds(self, nanoseconds: int) -> float:
         return (nanoseconds - self.epoch_ns) / NANOSECONDS
 
+    def nanoseconds(self, seconds: float) -> int:
+        return self.epoch_ns + round(seconds * NANOSECONDS)
+
     def time_msg(self, seconds: float) -> Time:
-        sec, nanosec = divmod(self.epoch_ns + round(seconds * NANOSECONDS), NANOSECONDS)
+        sec, nanosec = divmod(self.nanoseconds(seconds), NANOSECONDS)
         return Time(sec=sec, nanosec=nanosec)
 
 

@@ -19,10 +19,11 @@ Interfaces (~ is the node's namespace):
 * pub ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): node state at 1 Hz.
 
 Threads: the stream is a thread of its own. While a request is open or a motion runs it
-wakes on the node's clock (``Clock.sleep_until``: simulated time too)
-``FEEDBACK_POLLS_PER_TICK`` times per stream period, takes the waiting feedback messages
-from the subscription each time and, on the last of them, ticks and publishes; idle, it
-takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input wakes it. It never waits behind a callback, and hands the publication of plans and
+wakes ``FEEDBACK_POLLS_PER_TICK`` times per stream period on a grid of the node's clock
+(``runtime.stream.PollSchedule``), takes the waiting feedback messages from the
+subscription each time and, on the first wake-up after each grid time, ticks and
+publishes; idle, it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input
+wakes it. It never waits behind a callback, and hands the publication of plans and
 outcomes to a guard condition. Everything else (requests, services, parameters,
 diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
 must not interrupt it), ``~/plan`` and ``~/run_cycle`` beside the rest because they wait
@@ -41,13 +42,14 @@ from __future__ import annotations
 
 import sys
 import threading
+import time
 
-from rclpy.duration import Duration
 from rclpy.exceptions import NotInitializedException
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
+from rclpy.time import Time
 from rcl_interfaces.msg import SetParametersResult
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from sensor_msgs.msg import JointState
@@ -59,6 +61,7 @@ from ..core.errors import FeedbackError
 from ..runtime.outcome import Outcome
 from ..runtime.parameters import PLANNER_PARAMETERS, PlannerParameters
 from ..runtime.planner import Planner
+from ..runtime.stream import PollSchedule
 from ..runtime.supervision import measurement_time
 from . import conversions, spin
 
@@ -220,32 +223,43 @@ class PlannerNode(Node):
 
     def _stream(self, period: float) -> None:
         """The stream thread until ``close``: while the runtime has work, it takes the
-        feedback ``FEEDBACK_POLLS_PER_TICK`` times per ``period`` s of the node's clock and
-        ticks once; otherwise it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an
-        input wakes it. A late tick is not made up for: each samples the plan at its time."""
+        feedback at each wake-up of the ``PollSchedule`` and ticks when that says so;
+        otherwise it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input
+        wakes it. A late tick is not made up for: each samples the plan at its time."""
         clock = self.get_clock()
-        step = Duration(seconds=period / FEEDBACK_POLLS_PER_TICK)
-        due, poll = clock.now(), 0
+        schedule = PollSchedule(period, FEEDBACK_POLLS_PER_TICK)
         try:
             while self._streaming:
                 self._wake.clear()      # before the check: a later input sets it again
-                if not self._planner.needs_ticks(self._now()):
+                now = self._now()
+                if not self._planner.needs_ticks(now):
                     self._take_feedback()
                     self._wake.wait(IDLE_CHECK_PERIOD)
-                    due, poll = clock.now(), 0
                     continue
-                due = max(due + step, clock.now())
-                if not (clock.sleep_until(due, self.context) and self._streaming):
+                if not (self._sleep_until(clock, schedule.next_wake(now)) and self._streaming):
                     continue
                 self._take_feedback()
-                poll = (poll + 1) % FEEDBACK_POLLS_PER_TICK
-                if poll == 0:
+                if schedule.tick_due(self._now()):
                     self._tick()
         except NotInitializedException:
             pass                # the context was shut down under it
         except BaseException as error:  # noqa: BLE001 — raised again in the executor
             self._stream_failure = error
             self._stream_failed.trigger()
+
+    def _sleep_until(self, clock, wake: float) -> bool:
+        """Sleep until runtime time ``wake``; False if woken otherwise (shutdown, or the
+        time source changed). Under simulated time only the clock knows when ``wake``
+        comes. Otherwise ROS time is the system time and a plain sleep waits as long:
+        ``Clock.sleep_until`` costs ~120-190 µs of CPU a call, 5-7 % of a core at 400
+        wake-ups a second (a plain sleep ~8 µs)."""
+        if clock.ros_time_is_active:
+            return clock.sleep_until(Time(nanoseconds=self._epoch.nanoseconds(wake),
+                                          clock_type=clock.clock_type), self.context)
+        remaining = wake - self._now()
+        if remaining > 0:
+            time.sleep(remaining)
+        return True
 
     def _take_feedback(self) -> None:
         """Hand every feedback message waiting in the subscription to the runtime."""

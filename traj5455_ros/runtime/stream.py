@@ -66,6 +66,42 @@ def grid_time_at_or_after(t: float, period: float) -> float:
     return math.ceil(t / period - _GRID_SLACK) * period
 
 
+# the stream thread wakes for a tick this many periods after its grid time: a tick up to
+# (1 - TICK_PHASE) periods late still stamps its own grid time. Woken at an arbitrary
+# phase instead, a tick a fraction of a millisecond late could skip a grid time (a stamp
+# gap of two periods, then a repeated stamp).
+TICK_PHASE = 0.05
+
+
+class PollSchedule:
+    """When the stream thread wakes while it streams, and which wake-ups tick.
+
+    It wakes ``polls_per_tick`` times per period (to take the feedback), on a sub-grid
+    whose first wake-up in each period lies ``TICK_PHASE`` periods after the grid time.
+    The first wake-up in a period not yet ticked ticks (the period whose grid time the
+    tick's message is stamped with), so a late thread neither skips a tick because a
+    feedback wake-up ran into the next period nor stamps two messages alike.
+    """
+
+    def __init__(self, period: float, polls_per_tick: int):
+        self.period = period
+        self.step = period / polls_per_tick
+        self._phase = TICK_PHASE * period
+        self._ticked: int | None = None      # grid index of the last tick
+
+    def next_wake(self, now: float) -> float:
+        """The first wake-up time after clock time ``now``."""
+        return (grid_index(now - self._phase, self.step) + 1) * self.step + self._phase
+
+    def tick_due(self, now: float) -> bool:
+        """True at the first wake-up in each period."""
+        index = grid_index(now, self.period)
+        if index == self._ticked:
+            return False
+        self._ticked = index
+        return True
+
+
 class StreamSchedule:
     """Decides, tick by tick, the message (if any) to publish at clock time ``now``."""
 
