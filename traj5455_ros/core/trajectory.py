@@ -175,16 +175,28 @@ class Trajectory:
         if not (isinstance(derivative, Integral) and 0 <= derivative < COEFFICIENTS_PER_PIECE):
             raise EvaluationError(f"derivative: must be an integer 0 to {COEFFICIENTS_PER_PIECE - 1}, "
                                   f"got {derivative!r}")
-        times = as_float_array(t, "t", EvaluationError)
-        slack = _TIME_SLACK * max(1.0, self.duration)
-        if not np.all((times >= -slack) & (times <= self.duration + slack)):
-            raise EvaluationError(
-                f"t: must lie in [0, {self.duration:g}] s (the trajectory's duration)")
-        return self._ppoly(np.clip(times, 0.0, self.duration), nu=derivative)
+        return self._ppoly(self._within_duration(t), nu=derivative)
+
+    def derivatives(self, t, count: int) -> np.ndarray:
+        """Position and the next ``count`` - 1 derivatives at times t: (count, len(t), J),
+        or (count, J) for scalar t. Checks t once: the stream and the supervision evaluate
+        hundreds of times a second, and the check costs more than the evaluation."""
+        times = self._within_duration(t)
+        return np.stack([self._ppoly(times, nu=order) for order in range(count)])
 
     def kinematics(self, t: float) -> np.ndarray:
         """(4, J) position, velocity, acceleration and jerk at time t."""
-        return np.stack([self.evaluate(t, d) for d in range(4)])
+        return self.derivatives(t, 4)
+
+    def _within_duration(self, t):
+        slack = _TIME_SLACK * max(1.0, self.duration)
+        if type(t) is float and -slack <= t <= self.duration + slack:
+            return min(max(t, 0.0), self.duration)    # a single time: no array needed
+        times = as_float_array(t, "t", EvaluationError)
+        if not np.all((times >= -slack) & (times <= self.duration + slack)):
+            raise EvaluationError(
+                f"t: must lie in [0, {self.duration:g}] s (the trajectory's duration)")
+        return np.clip(times, 0.0, self.duration)
 
     @cached_property
     def piece_peaks(self) -> np.ndarray:

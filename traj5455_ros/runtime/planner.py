@@ -269,7 +269,7 @@ class Planner:
             segment = self._timeline.segment_at(measured)
             tracked = segment is not None and segment.request_id is not None \
                 and self._log.is_open(segment.request_id)
-            commanded = segment.state(measured)[0] if tracked else None
+            commanded = segment.state(measured, count=1)[0] if tracked else None
             before, interval = self._supervisor.measured(now), self._supervisor.age(measured)
             self._supervisor.record(names, positions, measured, commanded)
             # the measured velocity, for a stop that starts where the robot is

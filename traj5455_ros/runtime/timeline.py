@@ -37,10 +37,11 @@ class Segment:
         natural = self.start_time + self.trajectory.duration
         return natural if self.cut_time is None else min(self.cut_time, natural)
 
-    def state(self, t: float) -> np.ndarray:
-        """(4, J) position, velocity, acceleration, jerk at clock time t in the segment."""
-        return self.trajectory.kinematics(min(max(t - self.start_time, 0.0),
-                                              self.trajectory.duration))
+    def state(self, t: float, count: int = 4) -> np.ndarray:
+        """(count, J) position, velocity, ... at clock time t in the segment (4: up to the
+        jerk)."""
+        return self.trajectory.derivatives(min(max(t - self.start_time, 0.0),
+                                               self.trajectory.duration), count)
 
 
 class Timeline:
@@ -103,8 +104,7 @@ class Timeline:
             if inside.any():
                 local = np.clip(times[inside] - segment.start_time, 0.0,
                                 segment.trajectory.duration)
-                for order in range(3):
-                    values[order, inside] = segment.trajectory.evaluate(local, order)
+                values[:, inside] = segment.trajectory.derivatives(local, 3)
                 covered |= inside
         for index in np.flatnonzero(~covered):
             state = self.state(float(times[index]))
