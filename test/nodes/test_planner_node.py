@@ -194,37 +194,42 @@ def test_a_burst_of_requests_loses_none_each_ends_in_exactly_one_final_outcome(r
     assert ends[max(ends, key=int)] == ["completed"]        # the newest one ran
 
 
-def test_under_simulated_time_the_stream_ticks_on_the_clock_topic():
+def test_under_simulated_time_the_stream_ticks_on_the_clock_topic(processes):
     """use_sim_time: the stream wakes on /clock, here running at half the wall clock's
-    rate from 1000 s, and stamps the simulated grid (a planner of its own, namespaced
-    apart from the module's)."""
+    rate from 1000 s, and stamps the simulated grid. The planner runs in a process of its
+    own, namespaced apart from the module's, as beside a simulator: in this process /clock
+    would reach it through the executor shared with the probe, whose latency then delays
+    every wake-up."""
     session, stop = Session(DOMAIN), threading.Event()
-    rate, sim_start = 0.5, 1000.0
+    rate, sim_start, period = 0.5, 1000.0, 0.01
     publisher = session.node("sim_clock").create_publisher(Clock, "/clock", 10)
+    published = []      # the simulated times sent: a stalled publisher skips some periods
 
     def publish_clock():
         wall_start = time.monotonic()
         while not stop.is_set():
-            sec, fraction = divmod(sim_start + rate * (time.monotonic() - wall_start), 1.0)
+            published.append(sim_start + rate * (time.monotonic() - wall_start))
+            sec, fraction = divmod(published[-1], 1.0)
             publisher.publish(Clock(clock=Time(sec=int(sec), nanosec=int(fraction * 1e9))))
             time.sleep(0.001)
 
     ticking = threading.Thread(target=publish_clock, daemon=True)
     ticking.start()
-    planner = session.add(PlannerNode(context=session.context, namespace="sim",
-                                      parameter_overrides=[Parameter("use_sim_time", value=True),
-                                                           Parameter("worker", value="thread")]))
+    planner = processes.module("planner_node", "-r", "__ns:=/sim", "-p", "use_sim_time:=true")
     try:
         probe = session.node("sim_probe")
-        stream, outcomes = [], []
+        stream, outcomes, diagnostics = [], [], []
         probe.create_subscription(JointTrajectory, "/sim/traj5455_planner/joint_trajectory",
                                   stream.append, 1000)
         probe.create_subscription(DiagnosticStatus, "/sim/traj5455_planner/outcome",
                                   outcomes.append, 100)
+        probe.create_subscription(DiagnosticArray, "/diagnostics", diagnostics.append, 10)
         requests = probe.create_publisher(JointTrajectory, "/sim/traj5455_planner/via_points",
                                           REQUEST_QOS)
-        assert wait_for(lambda: requests.get_subscription_count() > 0
-                        and planner._now() > sim_start - 100)
+        # diagnostics stamped in simulated time: the planner's clock follows /clock
+        assert wait_for(lambda: requests.get_subscription_count() > 0 and any(
+            array.header.stamp.sec >= sim_start for array in diagnostics),
+            timeout=3 * TIMEOUT), planner.output
         requests.publish(JointTrajectory(joint_names=["x", "y", "z"], points=[
             JointTrajectoryPoint(positions=[0.0, 0.0, 0.0]),
             JointTrajectoryPoint(positions=[0.02, 0.01, 0.0])]))
@@ -237,13 +242,18 @@ def test_under_simulated_time_the_stream_ticks_on_the_clock_topic():
         stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in stream])
         assert sim_start <= stamps[0] and stamps[0] <= start + 0.01
         assert stamps[-1] >= start + total - 0.01
-        # one message per 10 ms of simulated time (20 ms of the wall clock), none repeated
-        assert np.all(np.diff(stamps) > 0.005)
-        assert len(stamps) >= 0.8 * (stamps[-1] - stamps[0]) / 0.01
+        # one message per period of simulated time (20 ms of the wall clock) that /clock
+        # reached, none for a period it did not reach, none repeated
+        ticked = np.floor(stamps / period + 1e-6).astype(int)
+        reached = np.unique(np.floor(np.array(published) / period).astype(int))
+        reached = reached[(reached >= ticked[0]) & (reached <= ticked[-1])]
+        assert np.all(np.diff(ticked) > 0) and set(ticked) <= set(reached)
+        assert len(ticked) >= 0.9 * len(reached), (len(ticked), len(reached))
+        code, output = planner.interrupt()
+        assert code == 0, output
     finally:
         stop.set()
         ticking.join()
-        planner.close()
         session.close()
 
 

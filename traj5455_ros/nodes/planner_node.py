@@ -23,7 +23,10 @@ wakes ``FEEDBACK_POLLS_PER_TICK`` times per stream period on a grid of the node'
 (``runtime.stream.PollSchedule``), takes the waiting feedback messages from the
 subscription each time and, on the first wake-up after each grid time, ticks and
 publishes; idle, it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input
-wakes it. It never waits behind a callback, and hands the publication of plans and
+wakes it. Under simulated time it also takes ``/clock`` and sets the node's clock from it,
+every ``SIM_CLOCK_POLL`` s of the wall clock: through the executor, a simulator's 1 kHz
+/clock cost the node a whole core, idle (rclpy's two-thread executor dispatching each
+message; ``benchmarks/bench_sim_clock.py``). It never waits behind a callback, and hands the publication of plans and
 outcomes to a guard condition. Everything else (requests, services, parameters,
 diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
 must not interrupt it), ``~/plan`` and ``~/run_cycle`` beside the rest because they wait
@@ -48,10 +51,12 @@ from rclpy.exceptions import NotInitializedException
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.time import Time
+from rclpy.time_source import CLOCK_TOPIC
 from rcl_interfaces.msg import SetParametersResult
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
@@ -80,6 +85,8 @@ GIL_SWITCH_INTERVAL = 0.0005
 # s between the idle stream thread's checks for work no input announced (e.g. feedback
 # timing out): inputs wake it at once
 IDLE_CHECK_PERIOD = 0.1
+# s of the wall clock between the stream thread's takes of /clock under simulated time
+SIM_CLOCK_POLL = 0.001
 # feedback is judged within 1/(publish_rate * this) s of its arrival while moving
 FEEDBACK_POLLS_PER_TICK = 4
 # outcomes are events too: a whole burst of requests' (planned, then a final one each)
@@ -112,6 +119,12 @@ class PlannerNode(Node):
                                    start_parameter_services=False, enable_rosout=False)
         self._feedback = self._feedback_node.create_subscription(
             JointState, parameters.feedback_topic, lambda _: None, qos_profile_sensor_data)
+        # /clock the same way, with the QoS of rclpy's TimeSource; the TimeSource's own
+        # subscription leaves the executor (_keep_clock_off_the_executor)
+        self._clock_subscription = self._feedback_node.create_subscription(
+            Clock, CLOCK_TOPIC, lambda _: None,
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+        self._keep_clock_off_the_executor()
         # ~/plan waits for its plan: beside the other callbacks, not in front of them
         self.create_service(Trigger, "~/plan", self._on_plan,
                             callback_group=MutuallyExclusiveCallbackGroup())
@@ -216,7 +229,9 @@ class PlannerNode(Node):
         self._publication.trigger()     # a goal's events reach the server from there
 
     def _start_stream(self) -> None:
-        self._stream_starter.cancel()
+        # destroyed, not cancelled: under simulated time every clock update wakes the
+        # executor for a cancelled timer that is due (13 % of a core at 1 kHz /clock)
+        self.destroy_timer(self._stream_starter)
         with self._stream_start_lock:
             if self._streaming and self._stream_thread.ident is None:
                 self._stream_thread.start()
@@ -224,19 +239,21 @@ class PlannerNode(Node):
     def _stream(self, period: float) -> None:
         """The stream thread until ``close``: while the runtime has work, it takes the
         feedback at each wake-up of the ``PollSchedule`` and ticks when that says so;
-        otherwise it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an input
-        wakes it. A late tick is not made up for: each samples the plan at its time."""
-        clock = self.get_clock()
+        otherwise it takes the feedback every ``IDLE_CHECK_PERIOD`` s (``SIM_CLOCK_POLL``
+        under simulated time, whose clock it keeps) or when an input wakes it. A late tick
+        is not made up for: each samples the plan at its time."""
         schedule = PollSchedule(period, FEEDBACK_POLLS_PER_TICK)
         try:
             while self._streaming:
                 self._wake.clear()      # before the check: a later input sets it again
+                simulated = self._take_clock()
                 now = self._now()
                 if not self._planner.needs_ticks(now):
                     self._take_feedback()
-                    self._wake.wait(IDLE_CHECK_PERIOD)
+                    self._wake.wait(SIM_CLOCK_POLL if simulated else IDLE_CHECK_PERIOD)
                     continue
-                if not (self._sleep_until(clock, schedule.next_wake(now)) and self._streaming):
+                if not (self._sleep_until(schedule.next_wake(now), simulated)
+                        and self._streaming):
                     continue
                 self._take_feedback()
                 if schedule.tick_due(self._now()):
@@ -247,19 +264,46 @@ class PlannerNode(Node):
             self._stream_failure = error
             self._stream_failed.trigger()
 
-    def _sleep_until(self, clock, wake: float) -> bool:
-        """Sleep until runtime time ``wake``; False if woken otherwise (shutdown, or the
-        time source changed). Under simulated time only the clock knows when ``wake``
-        comes. Otherwise ROS time is the system time and a plain sleep waits as long:
-        ``Clock.sleep_until`` costs ~120-190 µs of CPU a call, 5-7 % of a core at 400
-        wake-ups a second (a plain sleep ~8 µs)."""
-        if clock.ros_time_is_active:
-            return clock.sleep_until(Time(nanoseconds=self._epoch.nanoseconds(wake),
-                                          clock_type=clock.clock_type), self.context)
-        remaining = wake - self._now()
-        if remaining > 0:
-            time.sleep(remaining)
+    def _sleep_until(self, wake: float, simulated: bool) -> bool:
+        """Sleep until runtime time ``wake``; False if woken otherwise (shutdown, or
+        simulated time went back or stopped being used). Simulated time comes from
+        /clock, taken every ``SIM_CLOCK_POLL`` s; otherwise ROS time is the system time
+        and a plain sleep waits as long (``Clock.sleep_until`` costs ~120-190 µs of CPU a
+        call, 5-7 % of a core at 400 wake-ups a second; a plain sleep ~8 µs)."""
+        if not simulated:
+            remaining = wake - self._now()
+            if remaining > 0:
+                time.sleep(remaining)
+            return True
+        previous = self._now()
+        while (now := self._now()) < wake:
+            if now < previous or not (self._streaming and self._take_clock()):
+                return False
+            previous = now
+            time.sleep(SIM_CLOCK_POLL)
         return True
+
+    def _take_clock(self) -> bool:
+        """Under simulated time, set the node's clock from the newest /clock message
+        waiting; False when the node uses the system time."""
+        clock = self.get_clock()
+        if not clock.ros_time_is_active:
+            return False
+        latest = None
+        with self._clock_subscription.handle:
+            while (taken := self._clock_subscription.handle.take_message(
+                    Clock, self._clock_subscription.raw)) is not None:
+                latest = taken[0]
+        if latest is not None:
+            clock.set_ros_time_override(Time.from_msg(latest.clock))
+        return True
+
+    def _keep_clock_off_the_executor(self) -> None:
+        """Destroy the /clock subscription rclpy's TimeSource makes on this node when
+        use_sim_time becomes true: the stream thread sets the clock instead."""
+        for subscription in self.subscriptions:
+            if subscription.topic_name == CLOCK_TOPIC:
+                self.destroy_subscription(subscription)
 
     def _take_feedback(self) -> None:
         """Hand every feedback message waiting in the subscription to the runtime."""
@@ -304,6 +348,7 @@ class PlannerNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, parameters) -> None:
+        self._keep_clock_off_the_executor()
         self._planner.update_parameters(
             self._planner.parameters.replace(conversions.parameter_values(parameters)))
 
