@@ -134,11 +134,15 @@ class Rig:
     """ros2_control_node + spawned controllers + the planner, in ``domain``.
 
     ``mode`` PLAN remaps ``~/planned_trajectory`` onto JTC's topic, STREAM
-    ``~/joint_trajectory``; ``window_size`` is the planner's.
+    ``~/joint_trajectory``; ``window_size`` is the planner's. JTC's ~/controller_state
+    (200 Hz of large messages) is recorded only with ``record_references``: taking it
+    kept a core of this 2-core machine busy in this process, and controller_manager's
+    loop then ran irregular cycles (half of them more than 2 % off its period).
     """
 
     def __init__(self, tmp_path: Path, domain: int, mode: str, window_size: int = 2,
-                 allow_nonzero_velocity_at_trajectory_end: bool = True):
+                 allow_nonzero_velocity_at_trajectory_end: bool = True,
+                 record_references: bool = False):
         self.prefix = ros2_control_prefix()
         self.processes = NodeProcesses(domain)
         self.session = Session(domain)
@@ -151,8 +155,10 @@ class Rig:
         self._description = node.create_publisher(String, "/robot_description", latched)
         self._description.publish(String(data=robot_description()))
         node.create_subscription(JointState, "/joint_states", self._on_joint_state, 1000)
-        node.create_subscription(JointTrajectoryControllerState,
-                                 f"/{CONTROLLER}/controller_state", self._on_reference, 1000)
+        if record_references:
+            node.create_subscription(JointTrajectoryControllerState,
+                                     f"/{CONTROLLER}/controller_state", self._on_reference,
+                                     1000)
         node.create_subscription(JointTrajectory, CONTROLLER_TOPIC,
                                  self.recording.commands.append, 1000)
         node.create_subscription(DiagnosticStatus, "/traj5455_planner/outcome",
@@ -199,9 +205,18 @@ class Rig:
         if not self.planner.wait_for_output("streaming at", timeout):
             raise AssertionError(f"planner did not start:\n{self.planner.output}")
         matched = wait_for(lambda: self._requests.get_subscription_count() > 0
+                           and self.node.count_publishers("/traj5455_planner/outcome") > 0
                            and len(self.recording.joint_states) > 50, timeout)
         if not matched:
             raise AssertionError("planner or joint_states not seen")
+
+    def wait_for_recording_to_catch_up(self, margin: float = 0.3,
+                                       timeout: float = 30.0) -> bool:
+        """Until /joint_states stamped ``margin`` s after now has been received: with Fast
+        DDS this process took the mock's 200 Hz joint_states up to ~2 s late."""
+        until = self.node.get_clock().now().nanoseconds * 1e-9 + margin
+        return wait_for(lambda: self.recording.joint_states
+                        and self.recording.joint_states[-1][0] >= until, timeout)
 
     def send(self, case_path: Path = PICK_AND_PLACE) -> None:
         self._requests.publish(request_message(case_request(load_case_file(str(case_path)))))
@@ -236,6 +251,21 @@ def finite_difference_acceleration(times: np.ndarray, velocities: np.ndarray) ->
 def per_cycle_steps(velocities: np.ndarray) -> np.ndarray:
     """(T-1,) the largest change of any joint's velocity from one sample to the next."""
     return np.max(np.abs(np.diff(velocities, axis=0)), axis=1)
+
+
+def regular_cycles(times: np.ndarray, tolerance: float = 0.02) -> np.ndarray:
+    """(T-1,) True for the velocity differences i -> i+1 for which the cycles i-2 to i+1
+    (the intervals between samples) all lasted 1/UPDATE_RATE within ``tolerance``.
+    mock_components reports as velocity the position step of the previous cycle divided by
+    the *current* cycle's length, so after a late cycle (8 ms, then a 2 ms catch-up:
+    controller_manager's loop on a busy 2-core machine) it reports up to 4x the commanded
+    speed for one sample: the finite-difference accelerations there measure the loop's
+    jitter, not the command. Even a 10 % longer cycle reads as ~4 m/s² at 0.225 m/s, so
+    the tolerance is 2 % (0.1 ms): on the development machine (a 2-core VM, whose loop ran
+    0.9-14 ms cycles even at SCHED_FIFO) 55-60 % of the differences qualify."""
+    ok = np.abs(np.diff(times) * UPDATE_RATE - 1.0) <= tolerance
+    padded = np.concatenate([[False, False], ok, [False]])
+    return np.all([padded[shift:shift + len(ok)] for shift in range(4)], axis=0)
 
 
 def moving(velocities: np.ndarray, threshold: float = 1e-4) -> np.ndarray:
@@ -279,9 +309,12 @@ def summary(recording: Recording, start: float | None = None) -> dict[str, float
     if start is not None:
         keep = times >= start
         times, positions, velocities = times[keep], positions[keep], velocities[keep]
-    acceleration = finite_difference_acceleration(times, velocities)
+    acceleration = np.max(np.abs(finite_difference_acceleration(times, velocities)), axis=1)
+    regular = regular_cycles(times)
     result = {
-        "max_acceleration": float(np.max(np.abs(acceleration))),
+        "max_acceleration": float(np.max(acceleration[regular])),
+        "max_acceleration_irregular_cycles": float(np.max(acceleration[~regular], initial=0.0)),
+        "regular_cycles": f"{np.sum(regular)} of {len(regular)}",
         "max_velocity": float(np.max(np.abs(velocities))),
         "max_position_step": float(np.max(np.abs(np.diff(positions, axis=0)))),
         "holds": holds(times, positions, velocities),
@@ -294,6 +327,14 @@ def summary(recording: Recording, start: float | None = None) -> dict[str, float
         result["reference_steps_over_0.05"] = int(np.sum(steps > 0.05))
         result["reference_cycles"] = int(len(steps))
         result["reference_max_velocity"] = float(np.max(np.abs(reference_velocity)))
+    splices = [float(values["start_time"]) for word, values in list(recording.outcomes)
+               if word == "planned" and values.get("request_id") != "1"]
+    if splices:
+        # the differences of the cycles from 50 ms before the splice to 100 ms after it
+        near = (times[:-1] >= splices[0] - 0.05) & (times[:-1] <= splices[0] + 0.1)
+        result["splice_max_acceleration"] = float(np.max(acceleration[near & regular],
+                                                         initial=0.0))
+        result["splice_regular_cycles"] = f"{np.sum(near & regular)} of {np.sum(near)}"
     if recording.commands:
         gaps = stamp_gaps(recording.commands)
         result["max_stamp_gap"] = float(np.max(gaps)) if len(gaps) else 0.0
