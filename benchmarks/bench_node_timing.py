@@ -21,7 +21,9 @@ stream, /diagnostics, joint_states). Then:
 Printed: medians and p99 of the stream's period error (from the stamps of consecutive
 ~/joint_trajectory messages: each is stamped with the clock time its tick ran), of the
 /diagnostics interval, and of the feedback-to-supervision delay (the planner runs
-instrumented: clock time its feedback handler starts minus the JointState's stamp),
+instrumented: clock time its feedback handler starts minus the JointState's stamp; while
+it supervises, and apart while idle, when the stream thread takes the feedback only every
+0.1 s and the subscription keeps the last 5 messages),
 beside the same delay at this process's plain subscriber as the reference (the gantry's
 own lateness and the transport, which no planner can beat); the planner's CPU; the
 machine's load average, and what else used CPU meanwhile.
@@ -54,16 +56,18 @@ TICKS = os.sysconf("SC_CLK_TCK")
 
 
 def instrumented_planner(delays_file: str) -> int:
-    """The planner node, recording each feedback's delay (callback start − stamp)."""
+    """The planner node, recording each feedback's delay (callback start − stamp) and
+    whether the runtime was supervising then (a request open or a motion running)."""
     from traj5455_ros.nodes import planner_node
 
-    delays: list[int] = []
+    delays: list[tuple[int, bool]] = []
     on_feedback = planner_node.PlannerNode._on_feedback
 
     def timed(node, message):
         now = node.get_clock().now().nanoseconds
         stamp = message.header.stamp
-        delays.append(now - (stamp.sec * 1_000_000_000 + stamp.nanosec))
+        delays.append((now - (stamp.sec * 1_000_000_000 + stamp.nanosec),
+                       node._planner.needs_ticks(node._now())))
         on_feedback(node, message)
 
     planner_node.PlannerNode._on_feedback = timed
@@ -280,7 +284,8 @@ def main() -> int:
             process.wait(timeout=20)
         subscriber.close()
     load_after = os.getloadavg()
-    delays = np.asarray(json.loads(delays_file.read_text()), dtype=float) / 1e9
+    delays, supervising = np.asarray(json.loads(delays_file.read_text()), dtype=float).T
+    delays /= 1e9
 
     period_ns = 10_000_000
     diagnostics = np.diff(subscriber.diagnostics)
@@ -295,7 +300,9 @@ def main() -> int:
           f"{percentiles(stream_period_errors(subscriber.stream_stamps, period_ns), 1e3)}")
     print(f"/diagnostics interval, s             {percentiles(diagnostics)};"
           f" within 1 s ± 10 %: {np.mean(np.abs(diagnostics - 1.0) <= 0.1):.0%}")
-    print(f"feedback-to-supervision delay, ms    {percentiles(delays, 1e3)}")
+    print(f"feedback-to-supervision delay, ms    "
+          f"{percentiles(delays[supervising == 1], 1e3)}")
+    print(f"  idle feedback, ms                  {percentiles(delays[supervising == 0], 1e3)}")
     print(f"  reference: joint_states arrival at this subscriber − stamp, ms "
           f"{percentiles(np.asarray(subscriber.state_delays) / 1e9, 1e3)}")
     print(f"closed loop superseded + completed   {completed} of {len(words)}"

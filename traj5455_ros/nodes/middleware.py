@@ -1,9 +1,10 @@
 """Which ROS 2 middleware (RMW) the nodes run on, and how its DDS stays on loopback.
 
 The choice, the same in the tests, the launch files and the README: ``RMW_IMPLEMENTATION``
-when it is set; otherwise Cyclone DDS where it is installed (it kept the closed loop's
-timing on the 2-core machine best, ``benchmarks/bench_node_timing.py``), Fast DDS (Jazzy's
-default, the one the PyPI wheels carry) otherwise.
+when it is set; otherwise Cyclone DDS where it is installed (common on robots; a user who
+installed it means to use it), Fast DDS (Jazzy's default, the one the PyPI wheels carry)
+otherwise. Both keep the closed loop's timing on the 2-core machine
+(``benchmarks/bench_node_timing.py``).
 
 "Installed" means what rmw_implementation will manage to load: it dlopens
 ``librmw_<name>.so`` by name, so the library must sit in a directory of
