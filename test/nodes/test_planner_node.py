@@ -257,6 +257,22 @@ def test_under_simulated_time_the_stream_ticks_on_the_clock_topic(processes):
         session.close()
 
 
+def test_under_simulated_time_no_clock_message_goes_through_the_executor(ros):
+    """rclpy's executor dispatching a simulator's 1 kHz /clock costs a whole core
+    (benchmarks/bench_sim_clock.py): the TimeSource's subscription is gone from the node
+    the executor spins, while its clock runs on simulated time (set by the stream thread,
+    the test above)."""
+    planner, _ = ros
+    node = PlannerNode(context=planner.context, namespace="sim_entities", parameter_overrides=[
+        Parameter("use_sim_time", value=True), Parameter("worker", value="thread")])
+    try:
+        assert node.get_clock().ros_time_is_active
+        assert "/clock" not in [subscription.topic_name for subscription in node.subscriptions]
+    finally:
+        node.close()
+        node.destroy_node()
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_ctrl_c_and_sigterm_exit_cleanly_with_the_process_worker(processes, signum):
     planner = processes.module("planner_node", "-p", "worker:=process")

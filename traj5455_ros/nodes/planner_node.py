@@ -299,8 +299,9 @@ class PlannerNode(Node):
         return True
 
     def _keep_clock_off_the_executor(self) -> None:
-        """Destroy the /clock subscription rclpy's TimeSource makes on this node when
-        use_sim_time becomes true: the stream thread sets the clock instead."""
+        """Destroy the /clock subscription rclpy's TimeSource made on this node for
+        ``use_sim_time`` (a start-up parameter: the node refuses to change it later, so
+        none is made afterwards): the stream thread sets the clock instead."""
         for subscription in self.subscriptions:
             if subscription.topic_name == CLOCK_TOPIC:
                 self.destroy_subscription(subscription)
@@ -348,7 +349,6 @@ class PlannerNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, parameters) -> None:
-        self._keep_clock_off_the_executor()
         self._planner.update_parameters(
             self._planner.parameters.replace(conversions.parameter_values(parameters)))
 
