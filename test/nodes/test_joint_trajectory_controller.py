@@ -103,6 +103,8 @@ def test_stream_executes_the_plan_through_jtc(rig_factory, window_size, requests
     rig = rig_factory(STREAM, window_size=window_size)
     result = run(rig, requests)
     assert rig.recording.words(requests)[-1] == "completed"
+    if requests == 2:       # a splice: the first motion taken over, not run to its end
+        assert rig.recording.words(1)[-1] == "superseded", rig.recording.outcomes
     assert result["goal_error"] < 1e-6
     if window_size == SPECS["window_size"].default:
         assert result["holds"] == 0

@@ -553,6 +553,35 @@ def test_a_plan_later_than_its_splice_is_replanned_and_finally_rejected():
     assert_each_request_ends_once(simulation)
 
 
+def test_a_plan_that_outlasted_its_lead_is_retried_with_a_lead_from_its_compute_time():
+    """A splice that turns back can cost 20x a plan from rest (0.9 s after 0.04 s, issue
+    15's pick and place): the retry's lead follows that compute time, and is not doubled
+    on top of it, so the new motion still takes over the running one."""
+    simulation = Simulation(automatic=False)
+    simulation.submit(PATH)
+    simulation.executor.run()
+    simulation.run(0.5)
+    end = simulation.planner._timeline.end_time
+    late = simulation.submit(DETOUR)
+    (future, fn, args, kwargs), = simulation.executor.queue
+    simulation.executor.queue.clear()
+    job = args[0]
+    simulation.run(job.start_time - simulation.now + 0.05)       # it comes too late
+    compute = 0.5
+    future.set_running_or_notify_cancel()
+    future.set_result(replace(fn(*args, **kwargs), compute_seconds=compute))
+    simulation.tick()
+    (_, _, (retry,), _), = simulation.executor.queue
+    lead = retry.start_time - simulation.now
+    assert retry.attempt == 1 and retry.start_source == "running plan"
+    assert 2 * compute <= lead <= 2 * compute + 0.2 < end - simulation.now
+    simulation.executor.automatic = True
+    simulation.run_until_idle()
+    assert simulation.outcomes(late) == [Outcome.PLANNED, Outcome.COMPLETED]
+    assert Outcome.SUPERSEDED in simulation.outcomes(late - 1)
+    assert_each_request_ends_once(simulation)
+
+
 def test_a_moving_end_state_is_brought_to_rest_and_completes():
     simulation = Simulation()
     request_id = simulation.planner.submit(RequestData(JOINTS, [

@@ -109,7 +109,7 @@ def test_join_refuses_what_it_cannot_mean(positions, times, words):
         assert word in str(raised.value)
 
 
-def test_lead_covers_the_slowest_recent_plan_and_doubles_per_attempt():
+def test_lead_covers_the_slowest_recent_plan_and_at_least_doubles_a_late_one():
     lead = SpliceLead(0.01)
     assert lead.lead() == pytest.approx(2 * 0.05 + 0.01)    # assumed before any plan
     for seconds in (0.001, 0.002):
@@ -117,7 +117,9 @@ def test_lead_covers_the_slowest_recent_plan_and_doubles_per_attempt():
     assert lead.lead() == pytest.approx(0.02)               # floor: two periods
     lead.record(0.3)
     assert lead.lead() == pytest.approx(0.61)
-    assert lead.lead(attempt=2) == pytest.approx(4 * 0.61)
+    assert lead.lead(late=0.61) == pytest.approx(2 * 0.61)  # as late again: twice as long
+    lead.record(0.9)        # the late plan took longer than its lead: measured, not doubled
+    assert lead.lead(late=0.61) == pytest.approx(2 * 0.9 + 0.01)
 
 
 def check_spliced(result, running, splice_time):

@@ -46,7 +46,8 @@ class PlanningJob:
 
     ``positions`` (N, J) with the start position first; ``durations`` (N-1,) the user's
     timing or None for minimum time; ``limits`` (3, J); ``start_time`` the clock time the
-    motion begins; ``may_stop_first``: a spliced minimum-time request may go via a stop;
+    motion begins; ``lead``: how far ahead of planning that was, for a splice;
+    ``may_stop_first``: a spliced minimum-time request may go via a stop;
     ``initial_durations`` (N-1,): a timing for minimum-time planning to start from as
     well (the running plan's remaining one), or None. ``bounds``: what the plan may cost,
     and the sampling period of ``JobResult.samples``.
@@ -67,6 +68,7 @@ class PlanningJob:
     cost_options: dict = field(default_factory=dict)
     may_stop_first: bool = False
     attempt: int = 0
+    lead: float = 0.0
     initial_durations: np.ndarray | None = None
     cycle: object | None = None     # a repetitive task (cycle.CyclePhases): plans itself
 

@@ -404,18 +404,19 @@ class Planner:
             bounds.check_positions(request.positions, parameters.limit_table[0], "points")
         return request
 
-    def _plan(self, request_id: int, request: Request, now: float, attempt: int) -> None:
+    def _plan(self, request_id: int, request: Request, now: float, attempt: int,
+              late_lead: float | None = None) -> None:
         self._requests[request_id] = request
 
         def build(start_now: float):
             period = self._parameters.period
-            lead = grid_time_at_or_after(start_now + self._lead.lead(attempt), period) \
+            lead = grid_time_at_or_after(start_now + self._lead.lead(late_lead), period) \
                 - start_now
             start = start_state(self._timeline, self._supervisor.measured(start_now), request,
                                 start_now, lead)
             if start.source == RUNNING_PLAN:
                 _check_splice_method(self._parameters.method)
-            return planning_job(request_id, request, start, self._parameters, attempt)
+            return planning_job(request_id, request, start, self._parameters, attempt, lead)
 
         for superseded in self._worker.submit(request_id, build, now):
             self._requests.pop(superseded, None)
@@ -497,7 +498,7 @@ class Planner:
                          f"{MAX_ATTEMPTS} times: the running motion moved on", now,
                          {"compute_time": f"{compute:.4g}"})
             return
-        self._plan(request_id, request, now, job.attempt + 1)
+        self._plan(request_id, request, now, job.attempt + 1, late_lead=job.lead)
 
     def _settle(self, now: float) -> None:
         """Final outcomes of planned requests whose segments are all gone."""

@@ -9,7 +9,8 @@ lead ahead of now that covers the planning latency and the stream window already
     lead = max(2 periods, 2 × the longest of the last 8 compute times + 1 period)
            + (window_size - 1) periods
 
-(50 ms assumed before the first plan), doubled on each retry. A plan that arrives after
+(50 ms assumed before the first plan); a retry's lead is at least twice the late one. A
+plan that arrives after
 its splice time — the stream already committed setpoints past it — is planned again
 from a later splice time, up to ``MAX_ATTEMPTS`` times, then rejected.
 
@@ -79,10 +80,17 @@ class SpliceLead:
     def record(self, compute_seconds: float) -> None:
         self.recent.append(compute_seconds)
 
-    def lead(self, attempt: int = 0) -> float:
+    def lead(self, late: float | None = None) -> float:
+        """Twice the slowest recent plan plus a period (at least two periods), plus the
+        window the stream has sent ahead. A retry after a plan that came later than its
+        splice (``late``: the lead that plan had) gets at least twice that lead, so retries
+        converge; not twice the lead on top of the late plan's own compute time, which
+        ``record`` has taken in: a plan that turns back (0.9 s, after 0.04 s from rest)
+        would otherwise be put off past the end of a 6 s motion."""
         compute = max(self.recent) if self.recent else _ASSUMED_COMPUTE
         base = max(_LEAD_PERIODS * self.period, _LEAD_SAFETY * compute + self.period)
-        return (base + (self.window_size - 1) * self.period) * 2 ** attempt
+        lead = base + (self.window_size - 1) * self.period
+        return lead if late is None else max(lead, 2 * late)
 
 
 def start_state(timeline: Timeline, measured: np.ndarray | None, request: Request,
@@ -141,7 +149,8 @@ def join(request: Request, start: StartState,
 
 
 def planning_job(request_id: int, request: Request, start: StartState,
-                 parameters: PlannerParameters, attempt: int = 0) -> PlanningJob:
+                 parameters: PlannerParameters, attempt: int = 0,
+                 lead: float = 0.0) -> PlanningJob:
     """The job that plans ``request`` from ``start`` with the current parameters.
 
     A minimum-time request with as many segments as the running plan has left gets that
@@ -162,4 +171,5 @@ def planning_job(request_id: int, request: Request, start: StartState,
         method=parameters.method, cost=parameters.cost, bounds=bounds,
         cost_options=parameters.cost_options,
         may_stop_first=start.source == RUNNING_PLAN and durations is None, attempt=attempt,
+        lead=lead,
         initial_durations=remaining if fits else None)
