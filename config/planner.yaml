@@ -17,7 +17,7 @@ traj5455_planner:
     jerk_weight: 1.0
     energy_weight: 1.0
     publish_rate: 100.0             # Hz
-    window_size: 10                 # points per ~/joint_trajectory message (0.1 s ahead at 100 Hz)
+    window_size: 10                 # points ahead per ~/joint_trajectory message (0.1 s at 100 Hz)
     feedback_topic: 'joint_states'
     start_tolerance: 0.001          # m
     max_tracking_error: 0.05        # m

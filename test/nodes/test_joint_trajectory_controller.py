@@ -52,12 +52,15 @@ def rig_factory(tmp_path):
 
 
 def run(rig, requests=1):
-    """Send pick and place ``requests`` times, SPLICE_DELAY apart; wait for the last
-    request's final outcome and for the robot to settle."""
+    """Send pick and place ``requests`` times, SPLICE_DELAY apart (each once the one before
+    is planned: a cold worker's first plan takes a while); wait for the last request's
+    final outcome and for the robot to settle."""
+    sent = time.monotonic()
     for index in range(requests):
-        if index:   # SPLICE_DELAY into the motion: a cold worker's first plan takes a while
+        if index:
             assert wait_for(lambda: "planned" in rig.recording.words(index), MOTION_TIMEOUT)
-            time.sleep(SPLICE_DELAY)
+            time.sleep(max(0.0, sent + SPLICE_DELAY - time.monotonic()))
+            sent = time.monotonic()
         rig.send()
     final = {"completed", "aborted", "cancelled", "superseded", "rejected"}
     assert wait_for(lambda: final & set(rig.recording.words(requests)), MOTION_TIMEOUT), \
@@ -98,9 +101,6 @@ def test_plan_splice_is_not_seen_by_the_executed_motion(rig_factory):
 # it did here while a splice was planned and published (stamp gaps up to 90 ms on the 2-core
 # machine): JTC then holds, and the executed motion jerks. Their numbers are the README's
 # table (printed with -s); what is asserted of them is that the motion still completes.
-# Even the default window does not keep the executed acceleration within the goal in every
-# run (up to 6-13 m/s²): JTC starts each window from its stored command (README, "Why the old
-# splice stepped"), the stream's known limit, for which the README recommends the plan mode.
 @pytest.mark.parametrize("window_size, requests", [(2, 1), (2, 2), (5, 2), (10, 1), (10, 2)])
 def test_stream_executes_the_plan_through_jtc(rig_factory, window_size, requests):
     rig = rig_factory(STREAM, window_size=window_size)
@@ -111,16 +111,13 @@ def test_stream_executes_the_plan_through_jtc(rig_factory, window_size, requests
     assert result["goal_error"] < 1e-6
     if window_size == SPECS["window_size"].default:
         assert result["holds"] == 0
-        if result["max_acceleration"] > ACCELERATION_BOUND:
-            pytest.xfail(f"executed acceleration {result['max_acceleration']:.3g} m/s² beyond "
-                         f"{ACCELERATION_BOUND:.3g}: the stream's known limit (README)")
+        assert result["max_acceleration"] <= ACCELERATION_BOUND
 
 
-@pytest.mark.xfail(reason="a window's first point is one period after its stamp, so JTC 4.42 "
-                          "starts each window from its stored command, labelled one period "
-                          "early (README, 'Why the old splice stepped'); expected to pass once "
-                          "windows include the point at their stamp", strict=False)
 def test_stream_reference_velocity_changes_per_cycle_within_the_limits(rig_factory):
+    """Consecutive windows describe one trajectory to JTC: each carries the state at its
+    stamp, so JTC interpolates between the window's own points, not from its stored
+    command (which it labels one period early: a step per window before)."""
     rig = rig_factory(STREAM, window_size=10, record_references=True)
     result = run(rig)
     assert result["reference_max_step"] <= 1.5 * MAX_ACCELERATION / UPDATE_RATE

@@ -130,9 +130,10 @@ def test_plan_service_streams_publishes_the_plan_and_reports_outcomes(ros):
     stream = list(probe.stream)
     assert len(stream) > 10 and stream[-1].joint_names == ["x", "y", "z"]
     final = stream[-1].points
-    assert len(final) == 2 and final[0].positions.tolist() == pytest.approx([0.02, 0.01, 0.0])
+    # window_size 2: the state at the stamp, then two points ahead
+    assert len(final) == 3 and final[0].positions.tolist() == pytest.approx([0.02, 0.01, 0.0])
     assert all(v == 0 for point in final for v in point.velocities)
-    assert final[1].time_from_start.nanosec == 20_000_000
+    assert [point.time_from_start.nanosec for point in final] == [0, 10_000_000, 20_000_000]
     probe.latched_plans()
     assert wait_for(lambda: probe.plans)
     assert probe.plans[-1].points[-1].positions.tolist() == pytest.approx([0.02, 0.01, 0.0])

@@ -470,7 +470,8 @@ def reach(limits, tau):
 
 
 def messages_after(simulation, t):
-    return [m for m in simulation.messages if m.stamp + m.time_from_start[0] > t]
+    """The stream messages made at or after clock time t (a tick's time, on the grid)."""
+    return [m for m in simulation.messages if m.stamp >= t - 1e-9]
 
 
 def test_a_robot_that_ignores_commands_is_held_where_it_is_after_the_abort():
@@ -496,7 +497,7 @@ def test_a_robot_that_ignores_commands_is_held_where_it_is_after_the_abort():
     # the plan itself had gone on well past the tracking bound: a stop from the plan's
     # state would have come to rest that far from the robot
     before = [m for m in simulation.messages if m not in after]
-    assert np.abs(before[-1].positions[0] - PATH[0]).max() > \
+    assert np.abs(before[-1].positions[1] - PATH[0]).max() > \
         simulation.parameters.max_tracking_error
     assert_each_request_ends_once(simulation)
 
@@ -600,8 +601,8 @@ def test_via_points_parameter_and_window_size():
     request_id = simulation.planner.plan_via_points(simulation.now)
     simulation.run_until_idle()
     assert simulation.outcomes(request_id) == [Outcome.PLANNED, Outcome.COMPLETED]
-    assert all(m.positions.shape == (3, 3) for m in simulation.messages)
-    assert np.allclose(simulation.messages[0].time_from_start, [0.01, 0.02, 0.03])
+    assert all(m.positions.shape == (4, 3) for m in simulation.messages)  # stamp + 3 ahead
+    assert np.allclose(simulation.messages[0].time_from_start, [0.0, 0.01, 0.02, 0.03])
     empty = Simulation()
     request_id = empty.planner.plan_via_points(empty.now)
     empty.collect()

@@ -54,7 +54,8 @@ def test_setpoints_are_the_plan_at_stamp_plus_time_from_start_for_any_tick_times
             break
         assert message.stamp <= now + 1e-12 and now < message.stamp + PERIOD
         assert message.stamp / PERIOD == pytest.approx(round(message.stamp / PERIOD), abs=1e-9)
-        assert np.allclose(message.time_from_start, PERIOD * np.arange(1, window + 1))
+        # the state at the stamp, then the window ahead
+        assert np.allclose(message.time_from_start, PERIOD * np.arange(window + 1))
         for offset, positions in zip(message.time_from_start, message.positions):
             index = round((message.stamp + offset) / PERIOD)
             assert np.array_equal(sent.setdefault(index, positions), positions)

@@ -29,8 +29,9 @@ def run_with_queued_feedback(stamped: bool) -> Simulation:
         if len(simulation.messages) > DELAY_STEPS:
             old = simulation.messages[-DELAY_STEPS]
             # a perfect servo: the measured position is the commanded one, for its time
-            simulation.planner.feedback(JOINTS, old.positions[0], simulation.now,
-                                        old.stamp + old.time_from_start[0] if stamped
+            # the setpoint it executed: the window's first point ahead of its stamp
+            simulation.planner.feedback(JOINTS, old.positions[1], simulation.now,
+                                        old.stamp + old.time_from_start[1] if stamped
                                         else None)
         simulation.executor.run()
         simulation.messages += simulation.planner.tick(simulation.now)

@@ -1,11 +1,12 @@
-"""gantry_command: a stream message's first point as the gantry's command, matched by name."""
+"""gantry_command: a stream message's first point ahead of its stamp as the gantry's
+command, matched by name."""
 
 import math
 
 import numpy as np
 import pytest
 
-from traj5455_ros.simulation.gantry_command import CommandRefused, gantry_command
+from traj5455_ros.simulation.gantry_command import CommandRefused, command_point, gantry_command
 
 JOINTS = ("x", "y", "z")
 
@@ -16,7 +17,22 @@ JOINTS = ("x", "y", "z")
     (("y", "z", "x"), (2.0, 3.0, 1.0), [1.0, 2.0, 3.0]),
 ])
 def test_positions_are_put_in_the_gantry_order(names, positions, expected):
-    np.testing.assert_array_equal(gantry_command(names, positions, JOINTS), expected)
+    np.testing.assert_array_equal(gantry_command(names, [positions], [0.01], JOINTS), expected)
+
+
+@pytest.mark.parametrize("times, index", [
+    ([0.0, 0.01, 0.02], 1),         # the stream's window: the state at the stamp, then ahead
+    ([0.01, 0.02], 0),
+    ([0.0], 0),                     # nothing ahead: the last point
+    ([0.0, 0.0], 1),
+    ([], None),
+])
+def test_the_command_is_the_first_point_ahead_of_the_stamp(times, index):
+    assert command_point(times) == index
+    if index is not None:
+        points = [[float(k)] * 3 for k in range(len(times))]
+        np.testing.assert_array_equal(gantry_command(JOINTS, points, times, JOINTS),
+                                      points[index])
 
 
 @pytest.mark.parametrize("names, positions, problem", [
@@ -32,5 +48,6 @@ def test_positions_are_put_in_the_gantry_order(names, positions, expected):
 ], ids=["unknown", "missing", "extra", "repeated", "no-joints", "no-points", "short", "nan",
         "inf"])
 def test_unusable_messages_are_refused_with_the_reason(names, positions, problem):
+    points, times = ([], []) if positions is None else ([positions], [0.01])
     with pytest.raises(CommandRefused, match=problem):
-        gantry_command(names, positions, JOINTS)
+        gantry_command(names, points, times, JOINTS)

@@ -26,7 +26,7 @@ from ..simulation.gantry_command import CommandRefused, gantry_command
 from ..simulation.gantry_parameters import GANTRY_PARAMETERS, GantryNodeParameters
 from ..simulation.step_clock import StepClock
 from . import spin
-from .conversions import declare_parameters
+from .conversions import declare_parameters, duration_seconds
 from .gantry_conversions import LINEAR_AXES, end_effector_message, joint_state_message
 
 NODE_NAME = "traj5455_gantry"
@@ -69,9 +69,11 @@ class GantryNode(Node):
             f"commands on {self.resolve_topic_name(COMMAND_TOPIC)}")
 
     def _on_command(self, message: JointTrajectory) -> None:
-        first = message.points[0].positions if message.points else None
         try:
-            self._command = gantry_command(message.joint_names, first, self.settings.joint_names)
+            self._command = gantry_command(
+                message.joint_names, [point.positions for point in message.points],
+                [duration_seconds(point.time_from_start) for point in message.points],
+                self.settings.joint_names)
         except CommandRefused as refusal:
             self.get_logger().warning(f"ignoring a command: {refusal}; holding the last one",
                                       throttle_duration_sec=WARNING_PERIOD)

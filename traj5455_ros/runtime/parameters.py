@@ -73,9 +73,10 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
                   "Rate of ~/joint_trajectory while a motion runs, and sampling rate of "
                   "~/planned_trajectory (Hz)", minimum=1.0, maximum=1000.0, read_only=True),
     ParameterSpec("window_size", "integer", 10,
-                  "Points per ~/joint_trajectory message, on the grid of 1/publish_rate "
-                  "steps: a late message still leaves points ahead (10 at 100 Hz outlast "
-                  "the ~20 ms p99 tick lateness measured during planning on 2 cores)",
+                  "Points ahead per ~/joint_trajectory message, on the grid of "
+                  "1/publish_rate steps, after the point at its stamp: a late message "
+                  "still leaves points ahead (10 at 100 Hz outlast the ~20 ms p99 tick "
+                  "lateness measured during planning on 2 cores)",
                   minimum=1, maximum=1000),
     ParameterSpec("feedback_topic", "string", "joint_states",
                   "sensor_msgs/JointState topic with the measured positions",

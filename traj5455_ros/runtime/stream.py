@@ -7,12 +7,17 @@ timer has a p99 period error of ~16 ms here, ~20 ms while a plan is computed;
 docs/node-design.md). Splice times and plan starts lie on the same grid.
 
 A message for clock time ``now`` is stamped with the grid time g at or before ``now``
-and carries ``window_size`` points: point k is the commanded state at g + (k+1)·dt with
-``time_from_start = (k+1)·dt`` — the meaning a trajectory_msgs/JointTrajectory has (a
+and carries ``window_size`` + 1 points: point k is the commanded state at g + k·dt with
+``time_from_start = k·dt`` — the meaning a trajectory_msgs/JointTrajectory has (a
 point is due at stamp + time_from_start), which is what ros2_control's
-joint_trajectory_controller executes. Consecutive messages therefore hold the same
-samples of the same plan where their windows overlap, and a window of W points still
-has points ahead when the next message is up to (W-1)·dt late. While a motion runs one
+joint_trajectory_controller executes. Point 0, the state at the stamp, is already due
+when the message arrives: a consumer that replaces its trajectory on arrival then
+interpolates between the message's own points from its first cycle on, not from the
+command it holds, which JTC 4.42 labels one control period early (README, "Why the old
+splice stepped"); a consumer that takes one setpoint per message takes point 1, the
+first one ahead. Consecutive messages hold the same samples of the same plan where
+their windows overlap, and a window of W points ahead still has points ahead when the
+next message is up to (W-1)·dt late. While a motion runs one
 message goes out per tick; the first message whose points all lie at or after the end of
 the motion is the final one (at rest), then the stream is silent until the next motion.
 
@@ -123,7 +128,7 @@ class StreamSchedule:
         if end is None or self._final_sent_for == timeline.version:
             return None
         index = grid_index(now, self.period)
-        steps = np.arange(1, self.window_size + 1)
+        steps = np.arange(self.window_size + 1)
         times = (index + steps) * self.period
         if times[0] >= end:
             self._final_sent_for = timeline.version

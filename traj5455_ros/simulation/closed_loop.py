@@ -2,7 +2,7 @@
 
 What the two nodes do over topics, done here by calls: the planner's stream
 (``Planner.tick``, every 1/publish_rate) commands the gantry with each message's first
-point (``gantry_command``, as the gantry node does), and every gantry step (1/state_rate)
+point ahead (``gantry_command``, as the gantry node does), and every gantry step (1/state_rate)
 feeds the measured position back (``Planner.feedback``), as ``joint_states`` does.
 Events are scheduled on integer-nanosecond grids so neither rate drifts against the
 other; a tick and a step due at the same instant run tick first, so the gantry takes the
@@ -170,8 +170,8 @@ def _run(planner: Planner, request: RequestData | CycleRequest, gantry: GantryMo
         now = now_ns * 1e-9
         if now_ns == next_tick:
             for message in planner.tick(now):
-                command = gantry_command(message.joint_names, message.positions[0],
-                                         gantry_joints)
+                command = gantry_command(message.joint_names, message.positions,
+                                         message.time_from_start, gantry_joints)
             taken = planner.take_events()
             for event in taken:
                 if event.outcome is Outcome.PLANNED:
