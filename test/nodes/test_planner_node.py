@@ -128,7 +128,13 @@ def test_plan_service_streams_publishes_the_plan_and_reports_outcomes(ros):
     # taken after the "completed" (seen on a busy machine: 4 of them by then)
     assert wait_for(at_rest_at_the_end)
     stream = list(probe.stream)
-    assert len(stream) > 10 and stream[-1].joint_names == ["x", "y", "z"]
+    # windows of the motion itself before the final one; how many arrive depends on the
+    # machine (9 of ~100 once under colcon test in CI: the stream's density is judged by
+    # the simulated-time test and benchmarks/bench_node_timing.py)
+    moving = [m for m in stream[:-1] if any(v for point in m.points for v in point.velocities)]
+    assert len(moving) >= 2 and stream[-1].joint_names == ["x", "y", "z"]
+    stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in stream]
+    assert all(later > earlier for earlier, later in zip(stamps, stamps[1:]))
     final = stream[-1].points
     # window_size 2: the state at the stamp, then two points ahead
     assert len(final) == 3 and final[0].positions.tolist() == pytest.approx([0.02, 0.01, 0.0])
