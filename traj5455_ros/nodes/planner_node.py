@@ -256,8 +256,11 @@ class PlannerNode(Node):
                         and self._streaming):
                     continue
                 self._take_feedback()
-                if schedule.tick_due(self._now()):
-                    self._tick()
+                # one reading for both: read twice, a tick late by nearly a period could
+                # be judged for one grid time and stamp the next (a stamp repeated)
+                now = self._now()
+                if schedule.tick_due(now):
+                    self._tick(now)
         except NotInitializedException:
             pass                # the context was shut down under it
         except BaseException as error:  # noqa: BLE001 — raised again in the executor
@@ -313,8 +316,8 @@ class PlannerNode(Node):
                     self._feedback.msg_type, self._feedback.raw)) is not None:
                 self._on_feedback(taken[0])
 
-    def _tick(self) -> None:
-        for setpoints in self._planner.tick(self._now()):
+    def _tick(self, now: float) -> None:
+        for setpoints in self._planner.tick(now):
             self._stream_publisher.publish(conversions.joint_trajectory(setpoints, self._epoch))
         if self._planner.has_news():
             self._publication.trigger()
