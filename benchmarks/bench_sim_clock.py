@@ -88,14 +88,13 @@ def main() -> int:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     stop = threading.Event()
-    period = [0.0]      # s between /clock messages
 
-    def publish_clock() -> None:
+    def publish_clock(period: float) -> None:
         wall_start = time.monotonic()
         while not stop.is_set():
             sec, fraction = divmod(SIM_START + SIM_RATE * (time.monotonic() - wall_start), 1.0)
             clock_publisher.publish(Clock(clock=Time(sec=int(sec), nanosec=int(fraction * 1e9))))
-            time.sleep(period[0])
+            time.sleep(period)
 
     def spin() -> None:
         while not stop.is_set():
@@ -109,9 +108,9 @@ def main() -> int:
     print(f"{'/clock Hz':>10} {'planner %':>10} {'reference %':>12} {'ratio':>7}  "
           f"planner's clock followed /clock")
     for hz in arguments.rates:
-        period[0] = 1.0 / hz
         stop.clear()
-        threads = [threading.Thread(target=publish_clock), threading.Thread(target=spin)]
+        threads = [threading.Thread(target=publish_clock, args=(1.0 / hz,)),
+                   threading.Thread(target=spin)]
         for thread in threads:
             thread.start()
         stamps.clear()

@@ -26,8 +26,8 @@ publishes; idle, it takes the feedback every ``IDLE_CHECK_PERIOD`` s or when an 
 wakes it. Under simulated time it also takes ``/clock`` and sets the node's clock from it,
 every ``SIM_CLOCK_POLL`` s of the wall clock: through the executor, a simulator's 1 kHz
 /clock cost the node a whole core, idle (rclpy's two-thread executor dispatching each
-message; ``benchmarks/bench_sim_clock.py``). It never waits behind a callback, and hands the publication of plans and
-outcomes to a guard condition. Everything else (requests, services, parameters,
+message; ``benchmarks/bench_sim_clock.py``). It never waits behind a callback, and hands
+the publication of plans and outcomes to a guard condition. Everything else (requests, services, parameters,
 diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
 must not interrupt it), ``~/plan`` and ``~/run_cycle`` beside the rest because they wait
 for their plan (up to ``PLAN_SERVICE_TIMEOUT`` s). The action server's goal, cancel and
@@ -292,13 +292,9 @@ class PlannerNode(Node):
         clock = self.get_clock()
         if not clock.ros_time_is_active:
             return False
-        latest = None
-        with self._clock_subscription.handle:
-            while (taken := self._clock_subscription.handle.take_message(
-                    Clock, self._clock_subscription.raw)) is not None:
-                latest = taken[0]
-        if latest is not None:
-            clock.set_ros_time_override(Time.from_msg(latest.clock))
+        waiting = list(_waiting_messages(self._clock_subscription))
+        if waiting:
+            clock.set_ros_time_override(Time.from_msg(waiting[-1].clock))
         return True
 
     def _keep_clock_off_the_executor(self) -> None:
@@ -311,10 +307,8 @@ class PlannerNode(Node):
 
     def _take_feedback(self) -> None:
         """Hand every feedback message waiting in the subscription to the runtime."""
-        with self._feedback.handle:
-            while (taken := self._feedback.handle.take_message(
-                    self._feedback.msg_type, self._feedback.raw)) is not None:
-                self._on_feedback(taken[0])
+        for message in _waiting_messages(self._feedback):
+            self._on_feedback(message)
 
     def _tick(self, now: float) -> None:
         for setpoints in self._planner.tick(now):
@@ -354,6 +348,15 @@ class PlannerNode(Node):
     def _apply_parameters(self, parameters) -> None:
         self._planner.update_parameters(
             self._planner.parameters.replace(conversions.parameter_values(parameters)))
+
+
+def _waiting_messages(subscription):
+    """Take the messages waiting in a subscription that no executor spins, oldest first
+    (rclpy's wait_for_message takes them the same way)."""
+    with subscription.handle:
+        while (taken := subscription.handle.take_message(subscription.msg_type,
+                                                         subscription.raw)) is not None:
+            yield taken[0]
 
 
 def main(args=None) -> int:

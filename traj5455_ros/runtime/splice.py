@@ -10,9 +10,9 @@ lead ahead of now that covers the planning latency and the stream window already
            + (window_size - 1) periods
 
 (50 ms assumed before the first plan); a retry's lead is at least twice the late one. A
-plan that arrives after
-its splice time — the stream already committed setpoints past it — is planned again
-from a later splice time, up to ``MAX_ATTEMPTS`` times, then rejected.
+plan that arrives after its splice time — the stream already committed setpoints past
+it — is planned again from a later splice time, up to ``MAX_ATTEMPTS`` times, then
+rejected.
 
 When idle, a motion starts from the measured position (fresh feedback); without
 feedback, from the last commanded position, or, before anything was commanded, from

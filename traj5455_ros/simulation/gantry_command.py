@@ -3,10 +3,10 @@
 A stream message (trajectory_msgs/JointTrajectory, here as its plain fields) commands the
 gantry with its first point ahead of its stamp (time_from_start > 0), or its last point
 when none is: the planner's stream puts the state at the stamp first and the setpoint due
-next after it (see ``runtime.stream``). Joints are matched by name, in any order; the message must list
-exactly the gantry's joints, since a partial command would leave coordinated axes on an
-old set-point. A message that cannot be used is refused as a whole with the reason, and
-the gantry keeps its previous command.
+next after it (see ``runtime.stream``). Joints are matched by name, in any order; the
+message must list exactly the gantry's joints, since a partial command would leave
+coordinated axes on an old set-point. A message that cannot be used is refused as a whole
+with the reason, and the gantry keeps its previous command.
 """
 
 from __future__ import annotations
