@@ -12,6 +12,7 @@ from scipy.optimize import minimize
 
 from traj5455_ros.core import (METHODS, BoundaryState, InfeasibleError, Limits, PlanningError,
                                interpolate, plan_min_time)
+from traj5455_ros.core import assembly
 from traj5455_ros.core.timing import feasibility, slsqp, starts
 from traj5455_ros.core.assembly import System
 from traj5455_ros.core.costs import make_cost
@@ -172,7 +173,11 @@ def test_constraint_and_objective_gradients_match_finite_differences(method, cos
 
 @pytest.mark.parametrize("method", sorted(METHODS))
 @pytest.mark.parametrize("num_points", [2, 3, 7])
-def test_adjoint_gradients_match_finite_differences(method, num_points):
+@pytest.mark.parametrize("one_row_per_block", [False, True])
+def test_adjoint_gradients_match_finite_differences(method, num_points, one_row_per_block,
+                                                    monkeypatch):
+    if one_row_per_block:   # as on long paths, where the rows are contracted in blocks
+        monkeypatch.setattr(assembly, "_BLOCK_ENTRIES", 1)
     rng = np.random.default_rng(num_points)
     spec = METHODS[method]
     start, end = boundary_arrays(rng, method, 2, 1.0)
@@ -339,6 +344,8 @@ def test_replanning_the_rest_of_a_plan_from_its_state_is_no_slower(running, via,
        num_joints=st.integers(1, 3), method=st.sampled_from(SPLICE_METHODS),
        fraction=st.floats(0.01, 0.99))
 @example(seed=256, num_points=3, num_joints=2, method="545", fraction=0.27734375)  # 1 ulp
+# the remaining timing 1.7e-12 outside, where the Newton step onto the limits misses
+@example(seed=6, num_points=6, num_joints=1, method="545", fraction=0.3515625)
 def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_points, num_joints,
                                                                  method, fraction):
     rng = np.random.default_rng(seed)
@@ -354,10 +361,11 @@ def test_a_reachable_moving_state_plans_the_remaining_via_points(seed, num_point
     plan = plan_min_time(remaining, PAPER, method, start)
     assert_valid_plan(plan, remaining, state[1:], 0 * state[1:])
     # the warm start adds a start to the same ones: never slower than either (but for
-    # round-off: the same optimum reached from another start, 1 ulp apart, was seen)
+    # round-off: the same optimum reached from another start, 1 ulp apart, was seen; and
+    # for the resolution of the way back inside, when a run ends a hair outside)
     warm = plan_min_time(remaining, PAPER, method, start, initial_durations=durations)
     assert_valid_plan(warm, remaining, state[1:], 0 * state[1:])
-    assert warm.duration <= plan.duration * (1 + 1e-12)
+    assert warm.duration <= plan.duration * (1 + 2 * feasibility._SECTION_RESOLUTION)
     # (moved exactly onto the limits if round-off left it a hair outside)
     assert warm.duration <= durations.sum() * (1 + 1e-8)
 
@@ -433,6 +441,37 @@ def test_a_slightly_infeasible_timing_is_scaled_back_inside(ends, free_cycle_sta
     if free_cycle_state:
         np.testing.assert_allclose(restored.coefficients, squeezed.coefficients, rtol=1e-9,
                                    atol=1e-15)
+
+
+@settings(max_examples=50, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(3, 9),
+       method=st.sampled_from(["5455", "5555"]), squeeze=st.floats(1e-9, 1e-3))
+def test_the_way_back_inside_gives_up_no_more_than_full_bisection(seed, num_points, method,
+                                                                   squeeze):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-0.2, 0.2, (num_points, 2))
+    problem = TimingProblem(METHODS[method], points, PAPER.per_joint(2), np.zeros((3, 2)),
+                            np.zeros((3, 2)), make_cost("time", {}))
+    plan = plan_min_time(points, PAPER, method)
+    near = feasibility.scale_timing(TimingPoint(problem, plan.durations), 1 - squeeze)
+    assume(not near.feasible)
+    # another feasible timing, in another direction
+    stretched = TimingPoint(problem, plan.durations * rng.uniform(1, 2, num_points - 1))
+    feasible = feasibility.scaled_onto_limits(stretched)
+    assume(feasible is not None)
+    back = feasibility.toward_feasible(near, feasible) or feasible
+    assert back.feasible
+    # the reference: 60 halvings of the same line for its last feasible point
+    start, end = np.log(near.durations), np.log(feasible.durations)
+    inside, outside = 1.0, 0.0
+    for _ in range(60):
+        middle = 0.5 * (inside + outside)
+        if TimingPoint(problem, np.exp(start + middle * (end - start))).feasible:
+            inside = middle
+        else:
+            outside = middle
+    reference = TimingPoint(problem, np.exp(start + inside * (end - start)))
+    assert back.objective <= reference.objective * (1 + 2 * feasibility._SECTION_RESOLUTION)
 
 
 # --- infeasible and bad input ----------------------------------------------------------

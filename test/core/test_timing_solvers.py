@@ -12,7 +12,7 @@ from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, Plannin
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
-from traj5455_ros.core.timing.banded import banded_ratio_jacobian
+from traj5455_ros.core.timing.banded import _colours, banded_ratio_jacobian
 from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
 from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
@@ -33,6 +33,21 @@ def problem_of(method, points, limits):
     rest = np.zeros((3, points.shape[1]))
     return TimingProblem(METHODS[method], points, limits.per_joint(points.shape[1]), rest,
                          rest, make_cost("time", {}))
+
+
+@given(segments=st.lists(st.integers(0, 200), min_size=1, max_size=300),
+       spacing=st.integers(1, 60))
+def test_colours_keep_members_apart_with_the_fewest_colours(segments, spacing):
+    segment = np.array(segments)
+    colour, colours = _colours(segment, spacing)
+    assert set(colour) == set(range(colours))
+    for k in range(colours):
+        members = np.sort(segment[colour == k])
+        assert np.all(np.diff(members) >= spacing)
+    # no fewer will do: the constraints within some `spacing` consecutive segments need
+    # a colour each
+    crowded = max(np.sum((segment >= s) & (segment < s + spacing)) for s in segment)
+    assert colours == crowded
 
 
 @settings(max_examples=12, deadline=None)

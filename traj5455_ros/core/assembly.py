@@ -182,6 +182,12 @@ def _band_index(layout: Layout) -> np.ndarray:
     return _structure(layout).band_index
 
 
+# Entries of one block of duration_gradients' terms: below 128 KiB of float64, glibc's
+# threshold for serving an allocation by mmap. Larger temporaries, allocated at every
+# call, were faulted into memory anew at every call under some allocation orders (16x
+# the page faults and 1.35x the time of 5455 at 200 points under 1 PYTHONHASHSEED in 5).
+_BLOCK_ENTRIES = 2 ** 14
+
 # How far a piece's duration may move when its ends are placed on the time axis in
 # floating point, relative; beyond it the time axis cannot resolve the piece.
 PLACEMENT_TOLERANCE = 1e-6
@@ -269,19 +275,27 @@ class System:
         return state * (self.piece_durations[s.boundary_piece] ** s.boundary_order)[:, None]
 
     def duration_gradients(self, coefficients: np.ndarray, start, end, cotangents: np.ndarray,
-                           joints: np.ndarray) -> np.ndarray:
-        """Gradients by segment duration of C linear functionals of the coefficients, (C, S).
+                           joints: np.ndarray, functionals: np.ndarray | None = None
+                           ) -> np.ndarray:
+        """Gradients by segment duration of linear functionals of the coefficients, (R, S).
 
-        Functional c is Σ_{p,i} cotangents[c, p, i] · coefficients[p, i, joints[c]], with
-        cotangents (C, P, 6) and joints (C,). Implicit differentiation of A(h) x = b(h)
-        in adjoint form: one transposed solve per functional with the same factorization.
-        Only continuity rows and imposed-derivative rows depend on h; the rows' scaling
-        drops out because those rows vanish at the solution.
+        Row r is functional ``functionals[r]`` (default: r) of joint ``joints[r]``:
+        Σ_{p,i} cotangents[k, p, i] · coefficients[p, i, j], with cotangents (C, P, 6).
+        A functional may be read with several joints (``banded.py`` sums the cotangents
+        of distant constraints of different joints into one). Implicit differentiation
+        of A(h) x = b(h) in adjoint form: one transposed solve per functional with the
+        same factorization. Only continuity rows and imposed-derivative rows depend on h;
+        the rows' scaling drops out because those rows vanish at the solution.
+        ``cotangents`` is overwritten: the solve runs in place (a large array allocated
+        at every call is one more to fault into memory, see _BLOCK_ENTRIES).
         """
         s, h, layout = self.structure, self.piece_durations, self.layout
         groups = _residual_groups(layout)
+        if functionals is None:
+            functionals = np.arange(len(joints))
         adjoint, info = lapack.dgbtrs(self._lu, s.lower, s.upper,
-                                      cotangents.reshape(len(joints), -1).T, self._pivots, trans=1)
+                                      cotangents.reshape(len(cotangents), -1).T, self._pivots,
+                                      trans=1, overwrite_b=True)
         # dR/dh_piece summed per (row, piece): an entry's unscaled value carries
         # h_own^-m, so its derivative is -m/h_own times the entry
         x = coefficients.reshape(layout.num_pieces * COEFFICIENTS_PER_PIECE, -1)
@@ -291,36 +305,50 @@ class System:
         np.add.at(residual, groups.of_entry, weight[:, None] * x[s.col[scaled]])
         residual[groups.boundary] += (-(s.boundary_order / h[s.boundary_piece])[:, None]
                                      * self._boundary_values(start, end))
-        # d(ω·x)/dh_piece = -λᵀ dR/dh_piece with λ = A^-T ω, then pieces to segments
-        terms = adjoint[groups.row] * residual[:, joints]
-        return -(groups.to_segment @ terms).T
+        # d(ω·x)/dh_piece = -λᵀ dR/dh_piece with λ = A^-T ω, then pieces to segments.
+        # A block of rows at a time (_BLOCK_ENTRIES), functional-major: dgbtrs returns λ
+        # in Fortran order, where one functional's values are contiguous, and a block's
+        # groups are summed per segment along that axis. The whole (group, row) array at
+        # once took 3x as long at 1000 points.
+        adjoint = adjoint.T
+        residual = np.ascontiguousarray((residual * -groups.fraction[:, None]).T)
+        gradients = np.zeros((len(joints), groups.num_segments))
+        block = max(1, _BLOCK_ENTRIES // max(groups.count, adjoint.shape[1]))
+        for begin in range(0, len(joints), block):
+            rows = slice(begin, begin + block)
+            terms = adjoint.take(functionals[rows], axis=0).take(groups.row, axis=1)
+            terms *= residual.take(joints[rows], axis=0)
+            gradients[rows, groups.segments] = np.add.reduceat(terms, groups.starts, axis=1)
+        return gradients
 
 
 @dataclass(frozen=True)
 class _ResidualGroups:
-    """The rows of R = A x - b that depend on a piece duration, one per (row, piece)."""
+    """The rows of R = A x - b that depend on a piece duration, one per (row, piece), in
+    segment order."""
 
     count: int
     row: np.ndarray         # (G,) row of each group
     of_entry: np.ndarray    # (E,) group of each h-dependent entry of A
     boundary: np.ndarray    # (B,) group of each imposed-derivative row
-    to_segment: object      # sparse (S, G): d h_piece / d h_segment of each group's piece
+    fraction: np.ndarray    # (G,) d h_piece / d h_segment of each group's piece
+    segments: np.ndarray    # the segments that have groups, increasing
+    starts: np.ndarray      # the first group of each of them
+    num_segments: int
 
 
 @lru_cache(maxsize=64)
 def _residual_groups(layout: Layout) -> _ResidualGroups:
-    from scipy.sparse import csr_matrix
-
     s = _structure(layout)
     scaled = s.piece >= 0
-    pairs = np.concatenate([np.stack([s.row[scaled], s.piece[scaled]], axis=1),
-                            np.stack([s.boundary_row, s.boundary_piece], axis=1)])
+    pairs = np.concatenate([np.stack([s.piece[scaled], s.row[scaled]], axis=1),
+                            np.stack([s.boundary_piece, s.boundary_row], axis=1)])
+    # sorted by piece, so by segment
     unique, group = np.unique(pairs, axis=0, return_inverse=True)
     group = group.ravel()
     entries = int(scaled.sum())
-    piece = unique[:, 1]
-    to_segment = csr_matrix((layout.fraction[piece], (layout.segment[piece],
-                                                      np.arange(len(unique)))),
-                            shape=(int(layout.segment[-1]) + 1, len(unique)))
-    return _ResidualGroups(len(unique), unique[:, 0], group[:entries], group[entries:],
-                           to_segment)
+    piece = unique[:, 0]
+    segments, starts = np.unique(layout.segment[piece], return_index=True)
+    return _ResidualGroups(len(unique), unique[:, 1], group[:entries], group[entries:],
+                           layout.fraction[piece], segments, starts,
+                           int(layout.segment[-1]) + 1)

@@ -3,11 +3,14 @@
 A peak ratio is a functional of one piece's coefficients, and on methods whose
 interpolation response decays along the path (5555's interior decays by 0.43 per via
 point) its gradient by the durations is negligible beyond ``band`` segments. Constraints
-of the same joint and order whose segments are at least 2·band + 1 apart then share one
-adjoint solve: their cotangents are summed, and each reads its own gradient off the
-window of ``band`` segments around it, where the others' responses have decayed. The
-number of solves is bounded by 3·J·(2·band + 1)·(pieces per segment), whatever N, and
-the memory is linear in N (functionals are solved in chunks).
+whose segments are at least 2·band + 1 apart then share one adjoint solve, whatever
+their joint and order: their cotangents are summed, and each reads its own gradient,
+with its own joint's coefficients, off the window of ``band`` segments around it, where
+the others' responses have decayed. Constraints sorted by segment are coloured
+round-robin with as many colours as the most constraints within any 2·band + 1
+segments, the fewest that keep every colour's members that far apart: a few dozen
+solves for the near-active constraints of the LP, whatever N, and the memory is linear
+in N (colours are solved in chunks).
 
 An inexact band changes only the linear model the solver steps on, never the peaks it
 checks, so the optimum it converges to is still the one of the exact peaks.
@@ -26,6 +29,22 @@ from .model import TimingPoint
 _CHUNK_ENTRIES = 2 ** 24
 
 
+def _colours(segment: np.ndarray, spacing: int) -> tuple[np.ndarray, int]:
+    """A colour per constraint such that constraints of one colour lie at least
+    ``spacing`` segments apart, and the number of colours.
+
+    In segment order, constraint i and i + K are that far apart when no ``spacing``
+    consecutive segments hold more than K constraints, so colour = rank mod K.
+    """
+    order = np.argsort(segment, kind="stable")
+    ordered = segment[order]
+    colours = int((np.searchsorted(ordered, ordered + spacing)
+                   - np.arange(len(ordered))).max())
+    colour = np.empty(len(segment), dtype=int)
+    colour[order] = np.arange(len(segment)) % colours
+    return colour, colours
+
+
 def banded_ratio_jacobian(point: TimingPoint, ids: np.ndarray, band: int) -> csr_matrix:
     """(C, S) sparse d ratio[ids] / d log durations, zero beyond ``band`` segments of each
     constraint's own segment (exact when 2·band + 1 ≥ S)."""
@@ -33,32 +52,26 @@ def banded_ratio_jacobian(point: TimingPoint, ids: np.ndarray, band: int) -> csr
     segments = problem.num_segments
     order, piece, joint = np.unravel_index(ids, point.ratios.shape)
     segment = layout.segment[piece]
-    period = 2 * band + 1
-    # rank of a piece inside its segment: pieces of one segment never share a solve
-    first_piece = np.searchsorted(layout.segment, segment)
-    rank = piece - first_piece
-    key = ((joint * 3 + order) * (int(rank.max()) + 1) + rank) * period + segment % period
-    keys, functional = np.unique(key, return_inverse=True)
-    functional = functional.ravel()
+    colour, colours = _colours(segment, 2 * band + 1)
     basis = point._peak_basis(ids)
     offsets = np.arange(-min(band, segments), min(band, segments) + 1)
     columns = segment[:, None] + offsets
     inside = (columns >= 0) & (columns < segments)
     columns = np.clip(columns, 0, segments - 1)
     values = np.zeros(columns.shape)
-    joint_of = np.zeros(len(keys), dtype=int)
-    joint_of[functional] = joint
     if point.system is not None:
         chunk = max(1, _CHUNK_ENTRIES // (layout.num_pieces * COEFFICIENTS_PER_PIECE))
-        for begin in range(0, len(keys), chunk):
-            members = np.flatnonzero((functional >= begin) & (functional < begin + chunk))
-            count = min(chunk, len(keys) - begin)
-            cotangents = np.zeros((count, layout.num_pieces, COEFFICIENTS_PER_PIECE))
-            np.add.at(cotangents, (functional[members] - begin, piece[members]), basis[members])
+        for begin in range(0, colours, chunk):
+            members = np.flatnonzero((colour >= begin) & (colour < begin + chunk))
+            cotangents = np.zeros((min(chunk, colours - begin), layout.num_pieces,
+                                   COEFFICIENTS_PER_PIECE))
+            np.add.at(cotangents, (colour[members] - begin, piece[members]), basis[members])
+            # each (colour, joint) of a member once: its gradient row
+            reads, row = np.unique(np.stack([colour[members] - begin, joint[members]]),
+                                   axis=1, return_inverse=True)
             gradients = point.system.duration_gradients(
-                point.coefficients, point.start, point.end, cotangents,
-                joint_of[begin:begin + count])
-            values[members] = gradients[functional[members][:, None] - begin, columns[members]]
+                point.coefficients, point.start, point.end, cotangents, reads[1], reads[0])
+            values[members] = gradients[row.ravel()[:, None], columns[members]]
     # the explicit power of h in a physical peak, 1/h_p^m, on its own segment
     own = offsets == 0
     values[:, own] -= ((order + 1) * point.ratios.ravel()[ids] / point.piece_durations[piece]

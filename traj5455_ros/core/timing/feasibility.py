@@ -16,8 +16,12 @@ _NEAR_ACTIVE = 1e-6
 _PROJECTION_MARGIN = 1e-10
 _PROJECTION_STEPS = 3
 _PROJECTION_REACH = 1e-3
-# halvings of the way back toward a feasible timing: down to ~1e-12 of it
-_BISECTION_STEPS = 40
+# The way back toward a feasible timing: halved until the cost its bracket can still give
+# up is below this, relative, in at most _SECTION_STEPS evaluations (2^-40 of the way).
+# SLSQP itself stops at 1e-7 to 1e-8 (slsqp._FTOL); 1e-12 took 12 evaluations of a
+# 36-evaluation plan (pick & place) to win back 1e-12 of its time.
+_SECTION_RESOLUTION = 1e-9
+_SECTION_STEPS = 40
 _PROJECTION_MAX_STEP = 0.1      # in log duration: beyond it the step is no longer a hair
 
 
@@ -89,17 +93,27 @@ def feasible_step(point: TimingPoint) -> TimingPoint | None:
 
 
 def toward_feasible(near: TimingPoint, feasible: TimingPoint,
-                    steps: int = _BISECTION_STEPS) -> TimingPoint | None:
-    """The feasible point closest to ``near`` (a hair outside the limits) on the line in
-    log-durations to ``feasible``, by bisection; None if none was found short of
-    ``feasible`` itself. The peaks are continuous along that line, so a point inside
-    exists arbitrarily close to where it leaves the limits, whatever the local Jacobian
-    says (next to a millisecond segment a linear step can miss the narrow window)."""
+                    steps: int = _SECTION_STEPS) -> TimingPoint | None:
+    """A feasible point where the line in log-durations from ``near`` (a hair outside the
+    limits) to ``feasible`` enters the limits, by bisection until the cost the bracket can
+    still give up is below _SECTION_RESOLUTION; None if none was found short of
+    ``feasible`` itself. The peaks are continuous along that line, so a point inside exists arbitrarily close
+    to where it leaves the limits, whatever the local Jacobian says (next to a millisecond
+    segment a linear step can miss the narrow window).
+
+    Not regula falsi: ``feasible`` usually sits on the limits, so the secant lands next to
+    it, and the line may leave and re-enter the limits (seen on random stretches), where
+    the secant converges on the crossing farthest from ``near``.
+    """
     if near.problem.free_cycle_state:
         return None
     start, end = np.log(near.durations), np.log(feasible.durations)
-    inside, outside, best = 1.0, 0.0, None
+    # the cost is linear along the line to first order: what a bracket can give up
+    cost_per_width = abs(feasible.objective - near.objective)
+    outside, inside, best = 0.0, 1.0, None
     for _ in range(steps):
+        if (inside - outside) * cost_per_width <= _SECTION_RESOLUTION * abs(near.objective):
+            break
         middle = 0.5 * (inside + outside)
         point = TimingPoint(near.problem, np.exp(start + middle * (end - start)))
         if point.feasible:

@@ -105,8 +105,11 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
     given = None
     if initial is not None:
         given = TimingPoint(problem, initial, state)
-        # a timing within the limits but for round-off is moved onto them, not ignored
-        given = feasible_step(given) if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None
+        # a timing within the limits but for round-off is moved onto them, not ignored;
+        # where the step misses (next to a short segment, seen 1.7e-12 outside) it is
+        # still a start a hair outside, which the solver takes inside
+        given = ((feasible_step(given) or given)
+                 if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None)
     starts, least = starting_points(problem, shape, given)
     solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
     found, near_misses, iterations = [], [], 0

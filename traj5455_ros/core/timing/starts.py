@@ -89,7 +89,7 @@ def starting_points(problem: TimingProblem, shape: TimingPoint, initial: TimingP
     onto the limits (feasible, one limit binding). With an imposed moving state the
     feasible timings form a narrow, oddly shaped set, possibly with several local minima;
     two kinds of start look for it (``_window_starts``, ``_boundary_starts``).
-    ``initial`` (the caller's timing) is one more start when it is feasible.
+    ``initial`` (the caller's timing, within the limits but for round-off) is one more.
     """
     at_rest = np.zeros_like(problem.limits)     # the closed form's reference
     reference = rest_scale(TimingPoint(problem, shape.durations, at_rest).ratios)
@@ -105,7 +105,7 @@ def starting_points(problem: TimingProblem, shape: TimingPoint, initial: TimingP
         boundary = _boundary_starts(scale_timing(shape, reference))
         starts += boundary
         least = min([least, *boundary], key=lambda p: p.max_ratio)
-    if initial is not None and initial.feasible:
+    if initial is not None:
         starts.append(initial)
     return starts, least
 
