@@ -97,9 +97,9 @@ def toward_feasible(near: TimingPoint, feasible: TimingPoint,
     """A feasible point where the line in log-durations from ``near`` (a hair outside the
     limits) to ``feasible`` enters the limits, by bisection until the cost the bracket can
     still give up is below _SECTION_RESOLUTION; None if none was found short of
-    ``feasible`` itself. The peaks are continuous along that line, so a point inside exists arbitrarily close
-    to where it leaves the limits, whatever the local Jacobian says (next to a millisecond
-    segment a linear step can miss the narrow window).
+    ``feasible`` itself. The peaks are continuous along that line, so a point inside
+    exists arbitrarily close to where it leaves the limits, whatever the local Jacobian
+    says (next to a millisecond segment a linear step can miss the narrow window).
 
     Not regula falsi: ``feasible`` usually sits on the limits, so the secant lands next to
     it, and the line may leave and re-enter the limits (seen on random stretches), where
