@@ -27,18 +27,18 @@ wakes it. Under simulated time it also takes ``/clock`` and sets the node's cloc
 every ``SIM_CLOCK_POLL`` s of the wall clock: through the executor, a simulator's 1 kHz
 /clock cost the node a whole core, idle (rclpy's two-thread executor dispatching each
 message; ``benchmarks/bench_sim_clock.py``). It never waits behind a callback, and hands
-the publication of plans and outcomes to a guard condition. Everything else (requests, services, parameters,
-diagnostics) runs on a two-thread executor spun off the main thread (``spin.py``: Ctrl-C
-must not interrupt it), ``~/plan`` and ``~/run_cycle`` beside the rest because they wait
-for their plan (up to ``PLAN_SERVICE_TIMEOUT`` s). The action server's goal, cancel and
-feedback callbacks share a group of their own; the feedback it checks goal tolerances on
-is queued by the stream thread and checked on the action's timer
-(``follow_joint_trajectory.py``), so a goal never slows the stream. Why (``benchmarks/bench_node_timing.py``, the 2-core machine,
-gantry and a subscriber running): every executor wake-up costs hundreds of microseconds of
-rclpy's Python, so 200 Hz feedback and a 100 Hz stream timer as callbacks used 18-26 % of a
-core idle and queued the stream's ticks behind feedback. Planning itself runs in the worker
-(a separate process by default), never on these threads. The runtime takes one lock for
-every call.
+the publication of plans and outcomes to a guard condition. Everything else (requests,
+services, parameters, diagnostics) runs on a two-thread executor spun off the main thread
+(``spin.py``: Ctrl-C must not interrupt it), ``~/plan`` and ``~/run_cycle`` beside the
+rest because they wait for their plan (up to ``PLAN_SERVICE_TIMEOUT`` s). The action
+server's goal, cancel and feedback callbacks share a group of their own; the feedback it
+checks goal tolerances on is queued by the stream thread and checked on the action's timer
+(``follow_joint_trajectory.py``), so a goal never slows the stream. Why
+(``benchmarks/bench_node_timing.py``, the 2-core machine, gantry and a subscriber
+running): every executor wake-up costs hundreds of microseconds of rclpy's Python, so
+200 Hz feedback and a 100 Hz stream timer as callbacks used 18-26 % of a core idle and
+queued the stream's ticks behind feedback. Planning itself runs in the worker (a separate
+process by default), never on these threads. The runtime takes one lock for every call.
 """
 
 from __future__ import annotations

@@ -17,9 +17,9 @@ command it holds, which JTC 4.42 labels one control period early (README, "Why t
 splice stepped"); a consumer that takes one setpoint per message takes point 1, the
 first one ahead. Consecutive messages hold the same samples of the same plan where
 their windows overlap, and a window of W points ahead still has points ahead when the
-next message is up to (W-1)·dt late. While a motion runs one
-message goes out per tick; the first message whose points all lie at or after the end of
-the motion is the final one (at rest), then the stream is silent until the next motion.
+next message is up to (W-1)·dt late. While a motion runs one message goes out per tick;
+the first message whose points all lie at or after the end of the motion is the final
+one (at rest), then the stream is silent until the next motion.
 
 The plan message (~/planned_trajectory, ``plan_message``) starts at the grid time at or
 before the moment it is made and holds what the timeline commands from there: on a

@@ -3,7 +3,8 @@
 What the two nodes do over topics, done here by calls: the planner's stream
 (``Planner.tick``, every 1/publish_rate) commands the gantry with each message's first
 point ahead (``gantry_command``, as the gantry node does), and every gantry step
-(1/state_rate) feeds the measured position back (``Planner.feedback``), as ``joint_states`` does.
+(1/state_rate) feeds the measured position back (``Planner.feedback``), as
+``joint_states`` does.
 Events are scheduled on integer-nanosecond grids so neither rate drifts against the
 other; a tick and a step due at the same instant run tick first, so the gantry takes the
 newest message at once (a topic would deliver it a little later).

@@ -92,8 +92,7 @@ def feasible_step(point: TimingPoint) -> TimingPoint | None:
     return scaled_onto_limits(point)
 
 
-def toward_feasible(near: TimingPoint, feasible: TimingPoint,
-                    steps: int = _SECTION_STEPS) -> TimingPoint | None:
+def toward_feasible(near: TimingPoint, feasible: TimingPoint) -> TimingPoint | None:
     """A feasible point where the line in log-durations from ``near`` (a hair outside the
     limits) to ``feasible`` enters the limits, by bisection until the cost the bracket can
     still give up is below _SECTION_RESOLUTION; None if none was found short of
@@ -111,7 +110,7 @@ def toward_feasible(near: TimingPoint, feasible: TimingPoint,
     # the cost is linear along the line to first order: what a bracket can give up
     cost_per_width = abs(feasible.objective - near.objective)
     outside, inside, best = 0.0, 1.0, None
-    for _ in range(steps):
+    for _ in range(_SECTION_STEPS):
         if (inside - outside) * cost_per_width <= _SECTION_RESOLUTION * abs(near.objective):
             break
         middle = 0.5 * (inside + outside)
