@@ -16,10 +16,11 @@ from scipy.optimize import minimize
 
 from .model import Run, TimingPoint, TimingProblem
 
-# SLSQP stops when the scaled objective changes by less than _FTOL between iterations,
-# _LONG_FTOL from _LONG_VARIABLES on. scipy 1.11's and 1.17's SLSQP (rewritten in 1.16)
-# stopped within 5e-10 of each other on paper-size cases at 1e-7, but 1.6e-6 apart on a
-# 100-point path, where 1e-8 brings them within 1e-8 for 10-20 % more iterations.
+# SLSQP stops when the scaled objective (see _objective_scale) changes by less than
+# _FTOL between iterations, _LONG_FTOL from _LONG_VARIABLES on. scipy 1.11's and 1.17's
+# SLSQP (rewritten in 1.16) stopped within 5e-10 of each other on paper-size cases at
+# 1e-7, but 1.6e-6 apart on a 100-point path, where 1e-8 brings them within 1e-8 for
+# 10-20 % more iterations.
 _FTOL, _LONG_FTOL, _LONG_VARIABLES = 1e-7, 1e-8, 50
 # Iteration cap: a fixed part plus a part per variable (converging runs took up to
 # ~3.6 per variable on jerk-bound sequences; beyond the cap SLSQP only crawls along a
@@ -32,6 +33,9 @@ _INFEASIBLE_START_ITERATIONS = 50
 # _ConstraintSlots): per duration variable, and at least.
 _SLOTS_PER_VARIABLE = 1.5
 _MIN_SLOTS = 60
+# Norm of the scaled objective's gradient in log durations at the start (see
+# _objective_scale).
+_START_GRADIENT_NORM = 3.0
 
 
 def slsqp_constraint_count(problem: TimingProblem) -> int:
@@ -78,6 +82,22 @@ class _ConstraintSlots:
         return ids
 
 
+def _objective_scale(start: TimingPoint) -> float:
+    """What SLSQP's objective is divided by: the start's gradient of Σh in log durations,
+    h, then has norm _START_GRADIENT_NORM.
+
+    SLSQP's quasi-Newton model of the curvature starts as the identity. Scaled to 1 at the
+    start, the time's gradient h / Σh has norm about 1/√S, and on 100-200 segments SLSQP
+    took 1.5 iterations per variable to learn the scale; scaled to norm 3 it took half as
+    many iterations, on paper-size cases 0.7x, and stopped as close to the optimum or closer
+    (5455, 5555 and 545 on random via points and random walks of 7-200 points). The
+    integral costs get the same factor on their value.
+    """
+    durations = start.durations
+    return (start.objective * float(np.linalg.norm(durations))
+            / (_START_GRADIENT_NORM * float(durations.sum())))
+
+
 def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
     cap = _BASE_ITERATIONS + _ITERATIONS_PER_VARIABLE * num_variables
     return cap if start.feasible else min(cap, _INFEASIBLE_START_ITERATIONS)
@@ -85,7 +105,7 @@ def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
 
 def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
     """SLSQP from ``start``, keeping the best feasible point it evaluated on the way."""
-    scale = start.objective
+    scale = _objective_scale(start)
     slots = _ConstraintSlots(problem)
     best: list[TimingPoint] = []
     newest: dict[bytes, TimingPoint] = {}   # SLSQP asks for values, then gradients, there
