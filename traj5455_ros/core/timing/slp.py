@@ -55,6 +55,13 @@ _STALL, _STALL_ITERATIONS = 2e-5, 5
 # Rounds of per-segment scaling before the first LP (see _segment_scaling).
 _SCALING_ROUNDS = 10
 _ACCEPT, _EXPAND = 0.1, 0.75
+# Each duration's share of the radius: times _DAMPING when an accepted step takes it to
+# the other edge of its box than the last one did, back up to 1 (divided by it) when it
+# goes to the same edge again. Near an optimum that is no vertex most durations at the
+# box's edge swap sides at every step (57 of 65 on a 400-point walk), and the radius can
+# grow only once the zigzag is damped: 400 points took 21 iterations instead of 82, over
+# 5555 and bspl5j at 151-1000 points 0.78x the time, as close to SLSQP's optimum.
+_DAMPING = 0.7
 # Linearized ratios aim this far inside the limits from a moving state, and HiGHS holds
 # the LP's rows to a tenth of it (its default 1e-7 left steps that only halved a 1e-8
 # excess next to a millisecond segment). Without presolve the same 82 steps, to the same
@@ -129,6 +136,8 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
         point = _segment_scaling(point)
     best = point if point.feasible else None
     radius, merit = _RADIUS, _merit(point, scale)
+    share = np.ones(problem.num_segments)
+    last_edge = np.zeros(problem.num_segments)      # -1, 0, +1: where the last step went
     order = np.repeat(ORDERS, point.ratios[0].size)
     iterations, converged = 0, False
     history = [merit]
@@ -141,7 +150,7 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
         ratios = point.ratios.ravel()
         ids = np.flatnonzero(ratios * np.exp(_REACH * order * radius) >= 1)
         z = problem.variables(point)
-        step, predicted = _lp_step(point, ids, band, radius, scale)
+        step, predicted = _lp_step(point, ids, band, radius * share, scale)
         problem.watch.iteration(point.objective, point.max_ratio)
         if predicted <= _TOLERANCE * radius:
             converged = True
@@ -149,23 +158,29 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
         trial = _on_limits(problem.point(z + step))
         trial_merit = _merit(trial, scale)
         quality = (merit - trial_merit) / predicted
+        edge = np.where(np.abs(step) >= 0.99 * radius * share, np.sign(step), 0.0)
         if quality >= _ACCEPT:
+            share[(edge != 0) & (edge == -last_edge)] *= _DAMPING
+            again = (edge != 0) & (edge == last_edge)
+            share[again] = np.minimum(share[again] / _DAMPING, 1.0)
+            last_edge = edge
             point, merit = trial, trial_merit
             if point.feasible and (best is None or point.objective < best.objective):
                 best = point
-            if quality >= _EXPAND and np.abs(step).max() >= 0.99 * radius:
+            if quality >= _EXPAND and edge.any():
                 radius = min(2 * radius, _MAX_RADIUS)
         else:
-            radius = 0.25 * np.abs(step).max()
+            radius = 0.25 * (np.abs(step) / share).max()
         history.append(merit)
         if radius < _MIN_RADIUS:
             break
     return Run(point, best, iterations, converged)
 
 
-def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, radius: float, scale: float
+def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, box: np.ndarray, scale: float
              ) -> tuple[np.ndarray, float]:
-    """The LP step (S,) in log durations and the decrease of the merit it predicts."""
+    """The LP step (S,) in log durations, within ±``box`` (S,), and the decrease of the
+    merit it predicts."""
     segments = point.problem.num_segments
     gradient = point.durations / scale          # d Σh / d log h, scaled
     ratios = point.ratios.ravel()[ids]
@@ -178,7 +193,7 @@ def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, radius: float, scal
         matrix = hstack([jacobian, -sparse_eye(elastic)], format="csr") if elastic \
             else jacobian.tocsr()
         cost = np.concatenate([gradient, np.full(elastic, _PENALTY)])
-        bounds = np.concatenate([np.tile([-radius, radius], (segments, 1)),
+        bounds = np.concatenate([np.stack([-box, box], axis=1),
                                  np.tile([0.0, np.inf], (elastic, 1))])
         # from a moving state nothing scales onto the limits afterwards: aim a margin inside
         margin = 0.0 if point.problem.at_rest else _MARGIN
@@ -188,7 +203,7 @@ def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, radius: float, scal
             return np.zeros(segments), 0.0
         step, model = result.x[:segments], float(result.fun)
     else:       # nothing near its limit: the box alone
-        step = np.full(segments, -radius)
+        step = -box
         model = float(gradient @ step)
     # the merit's model: cost change plus the excess left in the slacks, against the
     # excess now (constraints outside the LP are assumed to stay within)
