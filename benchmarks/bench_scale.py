@@ -1,9 +1,10 @@
 """Minimum time on long random-walk paths: our planner, the full SLSQP reference, TOPP-RA.
 
     python3 benchmarks/bench_scale.py [--sizes 50 100 200 400 1000] [--method 5555] [--joints 6]
+                                      [--reference-up-to 200] [--seed 0]
 
 The path of issue 11: steps N(0, 0.05) rad per joint, limits v 2-3, a 8-12, j 40-60 per
-joint (seed 0). Columns: our compute time, solver iterations and Σh; the SLSQP reference (the full optimizer,
+joint (seed 0, or --seed). Columns: our compute time, solver iterations and Σh; the SLSQP reference (the full optimizer,
 ``optimize_timing(solver=solve_slsqp)``) where N ≤ --reference-up-to, and our Σh over it
 ("ours" where our planner is SLSQP itself: below SLP_FROM_SEGMENTS, and for 5455/545/445);
 TOPP-RA 0.6 (v + a only, 2N grid points, when installed) and our time over its time; the
@@ -71,13 +72,14 @@ def main() -> None:
     parser.add_argument("--method", default="5555")
     parser.add_argument("--joints", type=int, default=6)
     parser.add_argument("--reference-up-to", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0, help="of the random walk")
     args = parser.parse_args()
     print(f"{'N':>5} {'ours s':>8} {'iter':>5} {'Σh s':>9} {'ref s':>8} {'Σh/ref':>9} "
           f"{'toppra s':>9} {'ours/tp':>8} {'peak/lim':>9}")
     first = None
     with single_blas_thread():
         for size in args.sizes:
-            points, limits = random_walk(size, args.joints)
+            points, limits = random_walk(size, args.joints, args.seed)
             began = time.perf_counter()
             plan = plan_min_time(points, limits, args.method)
             ours = time.perf_counter() - began
