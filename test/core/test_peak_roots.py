@@ -1,13 +1,16 @@
 """The closed-form roots behind the exact peaks, against numpy.roots on random
-polynomials, including the degenerate leading coefficients that quartic pieces give."""
+polynomials, including the degenerate leading coefficients that quartic pieces give; the
+runner-up extremes against the same roots."""
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from traj5455_ros.core import METHODS, interpolate
-from traj5455_ros.core.peaks import (_DEGENERATE, _candidates, _cubic_roots, _quadratic_roots,
-                                     peak_values, piece_peaks)
+from traj5455_ros.core.peaks import (_DEGENERATE, _SAME_POINT, _candidates, _cubic_roots,
+                                     _quadratic_roots, peak_values, piece_peaks,
+                                     runner_up_peaks)
 
 root = st.floats(-2, 2, allow_nan=False)
 leading = st.floats(0.1, 10).flatmap(lambda x: st.sampled_from([x, -x]))
@@ -105,3 +108,51 @@ def test_peak_values_are_the_values_of_piece_peaks():
                               values)
         assert np.array_equal(trajectory.piece_peaks, values)
         assert np.all((locations >= 0) & (locations <= 1))
+
+
+def extremes(normalized, order):
+    """(s, |derivative|) at the ends and the real roots in [0, 1] of the next derivative of
+    one piece, by numpy.roots and numpy.polyval (independent of the closed forms)."""
+    poly = np.polyder(normalized[::-1], order)
+    slope = np.trim_zeros(np.polyder(poly), "f")
+    roots = np.roots(slope) if len(slope) > 1 else np.array([])
+    inside = roots[(np.abs(roots.imag) < 1e-9) & (roots.real >= 0) & (roots.real <= 1)].real
+    s = np.concatenate([[0.0, 1.0], inside])
+    return s, np.abs(np.polyval(poly, s))
+
+
+@given(seed=st.integers(0, 2**32 - 1), quartic=st.booleans())
+def test_the_runner_up_is_the_largest_other_extreme(seed, quartic):
+    rng = np.random.default_rng(seed)
+    normalized = rng.normal(size=(3, 6, 2))
+    if quartic:
+        normalized[:, 5] = 0.0
+    durations = rng.uniform(0.5, 2.0, 3)
+    peaks, peak_locations = piece_peaks(normalized, durations)
+    values, locations = runner_up_peaks(normalized, durations)
+    for (k, p, j) in np.ndindex(values.shape):
+        order, h = k + 1, durations[p] ** (k + 1)
+        s, size = extremes(normalized[p, :, j], order)
+        others = size[np.abs(s - s[np.argmax(size)]) > _SAME_POINT]
+        # the closed forms' candidates also hold the real parts of complex roots, so the
+        # runner-up may be larger than the largest other extreme, never than the peak
+        expected = others.max() / h if len(others) else 0.0
+        assert values[k, p, j] >= expected * (1 - 1e-9) - 1e-12
+        assert values[k, p, j] <= peaks[k, p, j] * (1 + 1e-12)
+        if values[k, p, j] > 0:
+            assert abs(locations[k, p, j] - peak_locations[k, p, j]) > _SAME_POINT
+            at = np.polyval(np.polyder(normalized[p, ::-1, j], order), locations[k, p, j])
+            assert abs(at) / h == pytest.approx(values[k, p, j], rel=1e-9)
+
+
+def test_a_jerk_inside_the_piece_nearly_as_large_as_at_its_end_is_the_runner_up():
+    # jerk 5.12 s² - 3.84 s - 0.279 in normalized time: 1.001 at s = 1, -0.999 at its
+    # vertex s = 0.375, like the pieces where SLP's steps moved the peak between the two
+    jerk = np.array([-0.279, -3.84, 5.12])          # low power first
+    normalized = np.zeros((1, 6, 1))
+    normalized[0, 3:, 0] = jerk / np.array([6.0, 24.0, 60.0])
+    values, locations = runner_up_peaks(normalized, np.ones(1))
+    peaks, at = piece_peaks(normalized, np.ones(1))
+    assert at[2, 0, 0] == 1.0 and peaks[2, 0, 0] == pytest.approx(1.001)
+    assert locations[2, 0, 0] == pytest.approx(0.375)
+    assert values[2, 0, 0] == pytest.approx(0.999)

@@ -4,6 +4,7 @@ given timings within round-off, and trivial plans within tiny limits."""
 
 import numpy as np
 import pytest
+from numpy.polynomial.polynomial import polyval
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,6 +12,7 @@ from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, Plannin
                                peak_ratios, plan_min_time)
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
+from traj5455_ros.core.peaks import derivative_polynomial
 from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
 from traj5455_ros.core.timing.banded import _colours, banded_ratio_jacobian
 from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
@@ -78,6 +80,38 @@ def test_a_band_as_wide_as_the_path_is_exact_for_any_method():
                                    atol=1e-12 * np.abs(point.ratios).max())
 
 
+@pytest.mark.parametrize("method", sorted(DECAYING_METHODS))
+def test_a_row_read_at_the_runner_up_is_the_derivative_of_that_extreme(method):
+    """SLP's runner-up rows: the ratio of |derivative| at the runner-up's fixed location,
+    differentiated by central differences of whole interpolations."""
+    rng = np.random.default_rng(4)
+    points, limits = random_walk(rng, 12, 2)
+    problem = problem_of(method, points, limits)
+    durations = chord_timing(points, problem.limits) * rng.uniform(0.7, 1.4, 11)
+    point = TimingPoint(problem, durations)
+    runner_up_ratios, runner_up_locations = point.runner_ups
+    ids = np.flatnonzero(runner_up_ratios.ravel() > 0.1 * runner_up_ratios.max())
+    order, piece, joint = np.unravel_index(ids, point.ratios.shape)
+    locations = runner_up_locations.ravel()[ids]
+
+    def ratios_at_locations(z):
+        other = TimingPoint(problem, np.exp(z))
+        values = [polyval(s, derivative_polynomial(other.coefficients[p, :, j], m + 1))
+                  for s, m, p, j in zip(locations, order, piece, joint)]
+        return (np.abs(values) / other.piece_durations[piece] ** (order + 1)
+                / problem.limits[order, joint])
+
+    z = np.log(durations)
+    assert np.allclose(ratios_at_locations(z), runner_up_ratios.ravel()[ids], rtol=1e-12)
+    step = 1e-6
+    numeric = np.stack([(ratios_at_locations(z + step * unit)
+                         - ratios_at_locations(z - step * unit)) / (2 * step)
+                        for unit in np.eye(len(z))], axis=1)
+    rows = banded_ratio_jacobian(point, ids, problem.num_segments, locations,
+                                 runner_up_ratios.ravel()[ids]).toarray()
+    np.testing.assert_allclose(rows, numeric, rtol=0, atol=1e-6 * np.abs(numeric).max())
+
+
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(2, 20),
        num_joints=st.integers(1, 3), method=st.sampled_from(sorted(DECAYING_METHODS)))
@@ -93,8 +127,19 @@ def test_slp_plans_within_the_limits_near_slsqp(seed, num_points, num_joints, me
     # near the full optimizer's optimum. On short random paths (where the planner never
     # uses SLP: it starts at SLP_FROM_SEGMENTS) SLP can settle in a neighbouring local optimum,
     # found up to 0.87 % above SLSQP's (5555, 9 points, seed 255); on the long paths it
-    # plans, bench_scale.py measures it within 2e-5 of SLSQP
+    # plans, bench_scale.py measures it within 5.1e-4 of SLSQP
     assert runs[solve_slp].objective <= runs[solve_slsqp].objective * 1.01
+
+
+def test_slp_steps_past_a_peak_that_passes_between_two_extremes():
+    # bench_scale's 151-point walk, seed 1: the jerk of piece 148 is as large at its end
+    # as inside it. Linearized at the peak's extreme alone, every step there was rejected
+    # and SLP stopped 1.26e-3 above SLSQP; with the runner-up's rows 4e-4
+    points, limits = random_walk(np.random.default_rng(1), 151, 6)
+    problem = problem_of("5555", points, limits)
+    slp, _, _ = optimize_timing(problem, solver=solve_slp)
+    slsqp, _, _ = optimize_timing(problem, solver=solve_slsqp)
+    assert slp.feasible and slp.objective <= slsqp.objective * (1 + 8e-4)
 
 
 def test_long_paths_plan_with_slp_in_memory_linear_in_n():

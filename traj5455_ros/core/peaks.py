@@ -15,6 +15,8 @@ from .assembly import COEFFICIENTS_PER_PIECE, FALLING
 # A leading coefficient this small next to the others moves the roots inside [0, 1]
 # by about as much, which changes the value at an extreme only to second order.
 _DEGENERATE = 1e-9
+# Candidates this close (in normalized time) to the peak are the peak itself.
+_SAME_POINT = 1e-6
 ORDERS = (1, 2, 3)
 _THIRDS_OF_A_TURN = 2 * np.pi / 3 * np.arange(3)[:, None]
 
@@ -148,3 +150,22 @@ def piece_peaks(normalized: np.ndarray,
     every = np.arange(values.shape[1])
     return (_physical(values[best, every], piece_durations),
             points[best, every].reshape(len(ORDERS), len(piece_durations), -1))
+
+
+def runner_up_peaks(normalized: np.ndarray,
+                    piece_durations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The largest |derivative| at a candidate other than the peak's (further than
+    _SAME_POINT from it), in physical units, and where it is: each (3, P, J); 0 where the
+    peak is the only extreme.
+
+    A peak is the larger of its extremes, so where two are nearly equal (a jerk at a
+    piece's end and inside it) a step moves it from one to the other, and its gradient
+    describes only the one it is at now.
+    """
+    points, values = _candidates(normalized)
+    every = np.arange(values.shape[1])
+    peak = points[np.argmax(values, axis=0), every]
+    others = np.where(np.abs(points - peak) > _SAME_POINT, values, 0.0)
+    second = np.argmax(others, axis=0)
+    return (_physical(others[second, every], piece_durations),
+            points[second, every].reshape(len(ORDERS), len(piece_durations), -1))

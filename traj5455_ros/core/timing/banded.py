@@ -45,15 +45,20 @@ def _colours(segment: np.ndarray, spacing: int) -> tuple[np.ndarray, int]:
     return colour, colours
 
 
-def banded_ratio_jacobian(point: TimingPoint, ids: np.ndarray, band: int) -> csr_matrix:
+def banded_ratio_jacobian(point: TimingPoint, ids: np.ndarray, band: int,
+                          locations: np.ndarray | None = None,
+                          ratios: np.ndarray | None = None) -> csr_matrix:
     """(C, S) sparse d ratio[ids] / d log durations, zero beyond ``band`` segments of each
-    constraint's own segment (exact when 2·band + 1 ≥ S)."""
+    constraint's own segment (exact when 2·band + 1 ≥ S). ``locations`` and ``ratios``
+    (C,): read each row at that extreme of its constraint instead of the peak's."""
     problem, layout = point.problem, point.problem.layout
     segments = problem.num_segments
     order, piece, joint = np.unravel_index(ids, point.ratios.shape)
     segment = layout.segment[piece]
     colour, colours = _colours(segment, 2 * band + 1)
-    basis = point._peak_basis(ids)
+    basis = point._peak_basis(ids, locations)
+    if ratios is None:
+        ratios = point.ratios.ravel()[ids]
     offsets = np.arange(-min(band, segments), min(band, segments) + 1)
     columns = segment[:, None] + offsets
     inside = (columns >= 0) & (columns < segments)
@@ -74,7 +79,7 @@ def banded_ratio_jacobian(point: TimingPoint, ids: np.ndarray, band: int) -> csr
             values[members] = gradients[row.ravel()[:, None], columns[members]]
     # the explicit power of h in a physical peak, 1/h_p^m, on its own segment
     own = offsets == 0
-    values[:, own] -= ((order + 1) * point.ratios.ravel()[ids] / point.piece_durations[piece]
+    values[:, own] -= ((order + 1) * ratios / point.piece_durations[piece]
                        * layout.fraction[piece])[:, None]
     values *= point.durations[columns]          # by log duration
     rows = np.broadcast_to(np.arange(len(ids))[:, None], columns.shape)

@@ -23,7 +23,7 @@ from ..assembly import COEFFICIENTS_PER_PIECE, FALLING, System
 from ..costs import Cost
 from ..errors import PlanningError
 from ..methods import Method
-from ..peaks import peak_values, piece_peaks
+from ..peaks import peak_values, piece_peaks, runner_up_peaks
 from ..trajectory import Trajectory
 from .progress import Watch
 
@@ -124,12 +124,19 @@ class TimingPoint:
     def objective(self) -> float:
         return self.problem.cost.value(self.coefficients, self.piece_durations)
 
-    def _peak_basis(self, ids: np.ndarray) -> np.ndarray:
+    @cached_property
+    def runner_ups(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each constraint's largest other extreme (``peaks.runner_up_peaks``): its ratio
+        and its normalized location, each (3, P, J)."""
+        values, locations = runner_up_peaks(self.coefficients, self.piece_durations)
+        return values / self.problem.limits[:, None, :], locations
+
+    def _peak_basis(self, ids: np.ndarray, locations: np.ndarray | None = None) -> np.ndarray:
         """(C, 6): d ratio / d ĉ of the peak's piece and joint, at the peak's fixed
-        normalized location (envelope theorem)."""
+        normalized location (envelope theorem), or at ``locations`` (C,)."""
         order, _, _ = np.unravel_index(ids, self.ratios.shape)
         piece, joint = self.piece_joint(ids)
-        location = self.locations.ravel()[ids]
+        location = self.locations.ravel()[ids] if locations is None else locations
         powers = np.arange(COEFFICIENTS_PER_PIECE) - (order + 1)[:, None]    # i - m
         basis = np.where(powers >= 0, FALLING[order + 1] * location[:, None]
                          ** np.maximum(powers, 0), 0.0)

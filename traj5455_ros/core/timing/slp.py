@@ -48,10 +48,11 @@ _REACH = 2.0
 # Stop when the model predicts less decrease of the scaled merit than this per unit of
 # radius (a first-order measure: a radius shrunk by rejected steps alone is no optimum),
 # or when the merit fell by less than _STALL (relative) over the last _STALL_ITERATIONS:
-# near an optimum that is no vertex the LP steps zigzag at a fixed small radius, gaining
-# ~1e-6 per iteration (200 points: 60 more iterations for the last 2e-5).
+# near an optimum that is no vertex the LP steps gain little per iteration. 2e-5 took
+# 1.24x the time of 5e-5 (5555 and bspl5j random walks of 151-1000 points, seeds 0 and 1)
+# for a mean Σh 3e-5 lower.
 _TOLERANCE = 1e-7
-_STALL, _STALL_ITERATIONS = 2e-5, 5
+_STALL, _STALL_ITERATIONS = 5e-5, 5
 # Rounds of per-segment scaling before the first LP (see _segment_scaling).
 _SCALING_ROUNDS = 10
 _ACCEPT, _EXPAND = 0.1, 0.75
@@ -147,10 +148,11 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
                 history[-_STALL_ITERATIONS - 1] - merit <= _STALL * abs(merit):
             converged = point.feasible
             break
-        ratios = point.ratios.ravel()
-        ids = np.flatnonzero(ratios * np.exp(_REACH * order * radius) >= 1)
+        reach = np.exp(_REACH * order * radius)
+        ids = np.flatnonzero(point.ratios.ravel() * reach >= 1)
+        rivals = np.flatnonzero(point.runner_ups[0].ravel() * reach >= 1)
         z = problem.variables(point)
-        step, predicted = _lp_step(point, ids, band, radius * share, scale)
+        step, predicted = _lp_step(point, ids, rivals, band, radius * share, scale)
         problem.watch.iteration(point.objective, point.max_ratio)
         if predicted <= _TOLERANCE * radius:
             converged = True
@@ -177,19 +179,30 @@ def solve_slp(problem: TimingProblem, start: TimingPoint) -> Run:
     return Run(point, best, iterations, converged)
 
 
-def _lp_step(point: TimingPoint, ids: np.ndarray, band: int, box: np.ndarray, scale: float
-             ) -> tuple[np.ndarray, float]:
+def _lp_step(point: TimingPoint, ids: np.ndarray, rivals: np.ndarray, band: int,
+             box: np.ndarray, scale: float) -> tuple[np.ndarray, float]:
     """The LP step (S,) in log durations, within ±``box`` (S,), and the decrease of the
-    merit it predicts."""
+    merit it predicts.
+
+    The constraints ``ids`` are linearized at their peaks, those of ``rivals`` also at
+    their runner-up extreme (``TimingPoint.runner_ups``): where two extremes are nearly
+    equal the peak passes from one to the other within the box, and the linearization of
+    one alone erred by 0.4-0.8 of the step (a jerk at a piece's end and inside it), so
+    that every step was rejected, however short, and SLP stopped 1.6e-4 to 1.3e-3 above
+    SLSQP's optimum."""
     segments = point.problem.num_segments
     gradient = point.durations / scale          # d Σh / d log h, scaled
-    ratios = point.ratios.ravel()[ids]
     excess = float(np.maximum(point.ratios - 1, 0).sum())
     if len(ids):
-        jacobian = banded_ratio_jacobian(point, ids, band)
+        runner_up_ratios, runner_up_locations = point.runner_ups
+        rows = np.concatenate([ids, rivals])
+        ratios = np.concatenate([point.ratios.ravel()[ids], runner_up_ratios.ravel()[rivals]])
+        locations = np.concatenate([point.locations.ravel()[ids],
+                                    runner_up_locations.ravel()[rivals]])
+        jacobian = banded_ratio_jacobian(point, rows, band, locations, ratios)
         # outside the limits, slacks: ratio + J d − s ≤ 1, s ≥ 0, priced at _PENALTY (a
         # point inside needs none, d = 0 is feasible, and they doubled HiGHS's time)
-        elastic = len(ids) if excess > 0 else 0
+        elastic = len(rows) if excess > 0 else 0
         matrix = hstack([jacobian, -sparse_eye(elastic)], format="csr") if elastic \
             else jacobian.tocsr()
         cost = np.concatenate([gradient, np.full(elastic, _PENALTY)])
