@@ -166,3 +166,22 @@ def test_a_valid_start_state_plans_without_a_warning():
                           start=BoundaryState(velocity=-1.0))
         except PlanningError as error:      # infeasible is an answer; a warning is not
             assert names_a_field(str(error)), error
+
+
+@pytest.mark.parametrize("positions, method, options", [
+    # a 1e20 position: SLSQP's steps reach a piece so short that its peak overflows
+    ([[0.78, -0.331], [0.233, 0.872], [-0.877, 0.091], [10**20, 0.404], [0.636, -0.508]],
+     "545", {}),
+    # a jerk weight of 1e300: at the time cost's scale the steps reached durations where
+    # the jerk cost's gradient overflows
+    ([[0.515, 0.383, 0.826], [0.646, -0.642, 0.496], [-0.827, -0.148, -0.206],
+      [-0.596, 0.876, -0.81]], "5455",
+     {"cost": "time_jerk", "jerk_weight": 1e300}),
+])
+def test_extreme_requests_found_by_fuzzing_plan_without_a_warning(positions, method, options):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            plan_min_time(positions, Limits(1.0, 2.0, 4.0), method, **options)
+        except InputError as error:     # refused is an answer; a warning is not
+            assert names_a_field(str(error)), error

@@ -32,10 +32,9 @@ from .model import ORDERS, Run, TimingPoint, TimingProblem
 DECAYING_METHODS = frozenset({"434", "5555", "bspl5j", "spl3j"})
 BAND = 12
 # From this many segments on SLP plans those methods (see slp_applies). On 6-joint
-# random walks (benchmarks/bench_scale.py --reference-up-to 400) SLSQP took 0.14/0.10 s
-# at 100 points for 5555/bspl5j; at 200 SLP 0.39/0.49 s and SLSQP 0.71/0.40 s; at 400 SLP
-# 2.1/0.6 s and SLSQP 3.1/2.5 s (its dense QP grows as N³; 538 s at 1000 before
-# slsqp._objective_scale), SLP within 2e-4/5e-4 of its Σh.
+# random walks (benchmarks/bench_scale.py) SLSQP took 0.25/0.18 s at 100 points for
+# 5555/bspl5j; at 200 SLP 0.35/0.39 s and SLSQP 1.22/0.82 s, and SLSQP's dense QP grows
+# as N³ (538 s at 1000, before slsqp._objective_scale).
 SLP_FROM_SEGMENTS = 150
 # Price of one unit of peak-ratio excess against the scaled cost (≈ 1 at the start):
 # far above any multiplier of a ratio constraint, so the merit is an exact penalty.

@@ -35,7 +35,7 @@ _SLOTS_PER_VARIABLE = 1.5
 _MIN_SLOTS = 60
 # Norm of the scaled objective's gradient in log durations at the start (see
 # _objective_scale).
-_START_GRADIENT_NORM = 3.0
+_START_GRADIENT_NORM = 0.5
 
 
 def slsqp_constraint_count(problem: TimingProblem) -> int:
@@ -82,20 +82,25 @@ class _ConstraintSlots:
         return ids
 
 
-def _objective_scale(start: TimingPoint) -> float:
-    """What SLSQP's objective is divided by: the start's gradient of Σh in log durations,
-    h, then has norm _START_GRADIENT_NORM.
+def _objective_scale(problem: TimingProblem, start: TimingPoint) -> float:
+    """What SLSQP's objective is divided by: for the time cost, what gives its gradient in
+    log durations (h) the norm _START_GRADIENT_NORM at the start; the start's value for
+    the integral costs.
 
     SLSQP's quasi-Newton model of the curvature starts as the identity. Scaled to 1 at the
     start, the time's gradient h / Σh has norm about 1/√S, and on 100-200 segments SLSQP
-    took 1.5 iterations per variable to learn the scale; scaled to norm 3 it took half as
-    many iterations, on paper-size cases 0.7x, and stopped as close to the optimum or closer
-    (5455, 5555 and 545 on random via points and random walks of 7-200 points). The
-    integral costs get the same factor on their value.
+    took 1.5 iterations per variable to learn the scale. Norm 3 halved the iterations on
+    random walks, but on densely sampled straight-line paths (MoveIt-like), whose plans
+    are chaotic whatever the scale (a 1e-12 change of it moved them by up to 6x), it gave
+    plans 16 % longer (geometric mean of 60); norm 1 8 %, norm 0.5 1 %, within that
+    class's noise. At 0.5: 5455 on 200-point walks 0.55x the time, random cases 0.83-0.96x,
+    optima as close. The integral costs' gradients are not h: the jerk's grows as h^-5,
+    and at that scale SLSQP's steps reached durations where the cost overflows; they keep
+    the start's value as the scale.
     """
-    durations = start.durations
-    return (start.objective * float(np.linalg.norm(durations))
-            / (_START_GRADIENT_NORM * float(durations.sum())))
+    if problem.cost.name != "time":
+        return start.objective
+    return float(np.linalg.norm(start.durations)) / _START_GRADIENT_NORM
 
 
 def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
@@ -105,7 +110,7 @@ def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
 
 def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
     """SLSQP from ``start``, keeping the best feasible point it evaluated on the way."""
-    scale = _objective_scale(start)
+    scale = _objective_scale(problem, start)
     slots = _ConstraintSlots(problem)
     best: list[TimingPoint] = []
     newest: dict[bytes, TimingPoint] = {}   # SLSQP asks for values, then gradients, there

@@ -1,0 +1,59 @@
+"""How much a plan through a densely sampled straight-line path moves when its via points
+move by 1e-12 (relative): the planner's sensitivity on MoveIt-like input.
+
+    python3 benchmarks/bench_dense_paths.py [--paths 60] [--seed 7]
+
+Each path runs through 3-6 random corners (steps uniform in ±0.15 m, 2-6 joints) and is
+sampled at 15-60 evenly spaced via points, as a Cartesian path arrives from MoveIt; the
+method is 5455, 5555 or 545 at random, under the paper's limits. Each is planned as given
+and with every position moved by a relative 1e-12 (far below any robot's resolution).
+Prints how many plans did not converge, and the distribution of Σh(moved) / Σh(given):
+a planner whose result does not depend on rounding would print 1 everywhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from traj5455_ros.core import Limits, plan_min_time
+from traj5455_ros.core.timing import single_blas_thread
+
+LIMITS = Limits(0.225, 2.4, 2.4)
+
+
+def dense_path(rng: np.random.Generator) -> tuple[np.ndarray, str]:
+    corners, joints = int(rng.integers(3, 7)), int(rng.integers(2, 7))
+    count = int(rng.integers(15, 61))
+    method = ("5455", "5555", "545")[int(rng.integers(3))]
+    path = np.cumsum(rng.uniform(-0.15, 0.15, (corners, joints)), axis=0)
+    where = np.linspace(0, corners - 1, count)
+    points = np.stack([np.interp(where, np.arange(corners), column) for column in path.T],
+                      axis=1)
+    return points, method
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--paths", type=int, default=60)
+    parser.add_argument("--seed", type=int, default=7)
+    args = parser.parse_args()
+    rng = np.random.default_rng(args.seed)
+    ratios, unconverged = [], 0
+    with single_blas_thread():
+        for _ in range(args.paths):
+            points, method = dense_path(rng)
+            given = plan_min_time(points, LIMITS, method)
+            moved = plan_min_time(points * (1 + 1e-12), LIMITS, method)
+            unconverged += (given.status.value != "optimal") + (moved.status.value != "optimal")
+            ratios.append(moved.duration / given.duration)
+    ratios = np.array(ratios)
+    print(f"{args.paths} paths, {2 * args.paths} plans, {unconverged} not converged")
+    print(f"Σh(moved) / Σh(given): min {ratios.min():.3f}  p10 {np.quantile(ratios, 0.1):.3f}  "
+          f"median {np.median(ratios):.4f}  p90 {np.quantile(ratios, 0.9):.3f}  "
+          f"max {ratios.max():.3f};  {(np.abs(ratios - 1) > 0.01).sum()} move by more than 1 %")
+
+
+if __name__ == "__main__":
+    main()
