@@ -17,7 +17,7 @@ import argparse
 
 import numpy as np
 
-from traj5455_ros.core import Limits, plan_min_time
+from traj5455_ros.core import Limits, PlanStatus, plan_min_time
 from traj5455_ros.core.timing import single_blas_thread
 
 LIMITS = Limits(0.225, 2.4, 2.4)
@@ -46,7 +46,7 @@ def main() -> None:
             points, method = dense_path(rng)
             given = plan_min_time(points, LIMITS, method)
             moved = plan_min_time(points * (1 + 1e-12), LIMITS, method)
-            unconverged += (given.status.value != "optimal") + (moved.status.value != "optimal")
+            unconverged += sum(plan.status is PlanStatus.NOT_CONVERGED for plan in (given, moved))
             ratios.append(moved.duration / given.duration)
     ratios = np.array(ratios)
     print(f"{args.paths} paths, {2 * args.paths} plans, {unconverged} not converged")

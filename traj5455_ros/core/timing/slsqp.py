@@ -93,7 +93,7 @@ def _objective_scale(problem: TimingProblem, start: TimingPoint) -> float:
     random walks, but on densely sampled straight-line paths (MoveIt-like), whose plans
     are chaotic whatever the scale (a 1e-12 change of it moved them by up to 6x), it gave
     plans 16 % longer (geometric mean of 60); norm 1 8 %, norm 0.5 1 %, within that
-    class's noise. At 0.5: 5455 on 200-point walks 0.55x the time, random cases 0.83-0.96x,
+    class's noise. At 0.5: 5455 on 200-point walks 0.55-0.6x the time, random cases 0.83-0.96x,
     optima as close. The integral costs' gradients are not h: the jerk's grows as h^-5,
     and at that scale SLSQP's steps reached durations where the cost overflows; they keep
     the start's value as the scale.
