@@ -7,8 +7,10 @@ Each path runs through 3-6 random corners (steps uniform in ±0.15 m, 2-6 joints
 sampled at 15-60 evenly spaced via points, as a Cartesian path arrives from MoveIt; the
 method is 5455, 5555 or 545 at random, under the paper's limits. Each is planned as given
 and with every position moved by a relative 1e-12 (far below any robot's resolution).
-Prints how many plans did not converge, and the distribution of Σh(moved) / Σh(given):
-a planner whose result does not depend on rounding would print 1 everywhere.
+Prints how many plans did not converge, the distribution of Σh(moved) / Σh(given) (a
+planner whose result does not depend on rounding would print 1 everywhere), and the
+geometric mean of Σh and the total compute over all plans (to compare two checkouts:
+``PYTHONPATH=<checkout> python3 benchmarks/bench_dense_paths.py``).
 """
 
 from __future__ import annotations
@@ -40,19 +42,23 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
-    ratios, unconverged = [], 0
+    ratios, unconverged, durations, compute = [], 0, [], 0.0
     with single_blas_thread():
         for _ in range(args.paths):
             points, method = dense_path(rng)
             given = plan_min_time(points, LIMITS, method)
             moved = plan_min_time(points * (1 + 1e-12), LIMITS, method)
             unconverged += sum(plan.status is PlanStatus.NOT_CONVERGED for plan in (given, moved))
+            durations += [given.duration, moved.duration]
+            compute += given.compute_seconds + moved.compute_seconds
             ratios.append(moved.duration / given.duration)
     ratios = np.array(ratios)
     print(f"{args.paths} paths, {2 * args.paths} plans, {unconverged} not converged")
     print(f"Σh(moved) / Σh(given): min {ratios.min():.3f}  p10 {np.quantile(ratios, 0.1):.3f}  "
           f"median {np.median(ratios):.4f}  p90 {np.quantile(ratios, 0.9):.3f}  "
           f"max {ratios.max():.3f};  {(np.abs(ratios - 1) > 0.01).sum()} move by more than 1 %")
+    print(f"geometric mean Σh {np.exp(np.mean(np.log(durations))):.4f} s; compute "
+          f"{compute:.1f} s in all")
 
 
 if __name__ == "__main__":

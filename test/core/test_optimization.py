@@ -3,6 +3,8 @@ analytic gradients equal to finite differences, re-planning from a moving state 
 than the motion it continues, negligible displacements as no motion, clear errors for
 impossible requests."""
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import assume, example, given, settings
@@ -287,6 +289,58 @@ def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeyp
     assert_valid_plan(subset, points)
     assert subset.duration == pytest.approx(full.duration, rel=1e-4)
 
+
+@pytest.mark.parametrize("log_duration", [-5000.0, 5000.0])
+@pytest.mark.parametrize("cost", ["time", "time_jerk"])
+def test_an_unusable_trial_step_has_a_finite_cost_and_no_direction(log_duration, cost):
+    # SLSQP's line search tried steps of thousands in log durations on dense paths; an
+    # infinite cost there was accepted as an iterate and NaN gradients followed
+    rng = np.random.default_rng(3)
+    points = np.cumsum(rng.uniform(-0.1, 0.1, (8, 2)), axis=0)
+    problem = TimingProblem(METHODS["545"], points, PAPER.per_joint(2), np.zeros((3, 2)),
+                            np.zeros((3, 2)), make_cost(cost, {}))
+    z = np.full(problem.num_segments, -1.0)
+    z[3] = log_duration
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        point = problem.point(z)
+        ids = np.arange(problem.num_constraints)
+        jacobian = problem.constraint_jacobian(point, ids)
+        gradient = problem.objective_gradient(point, ids)
+    assert np.isfinite(point.objective)
+    assert np.isfinite(jacobian).all() and np.isfinite(gradient).all()
+    assert not point.feasible
+
+
+
+# The 38th path of benchmarks/bench_dense_paths.py (seed 7): 26 via points sampled evenly
+# along 5 straight lines through these corners in 5 joints, as MoveIt sends a Cartesian path.
+DENSE_PATH_CORNERS = np.array([
+    [0.11138104620502579, -0.1013069028584197, -0.0132748213026892, 0.04852667948725331,
+     0.0023608704733879826],
+    [0.011000376472244486, -0.2095713488958517, -0.07791450342550027, -0.08575579340743417,
+     -0.08267569939360041],
+    [-0.09996811864517917, -0.2201322445420648, -0.120961524622698, -0.05970611879729279,
+     -0.14841204000389896],
+    [-0.23979480408811965, -0.27079919607506014, -0.04440731338380084, -0.13295467076212908,
+     -0.177047509975962],
+    [-0.16330248994775018, -0.29879481086176013, 0.07172992620103515, -0.0075341189775712525,
+     -0.2338886185241953],
+    [-0.09251339402116723, -0.37285971600029155, -0.036413062640476626, -0.026169806584121186,
+     -0.20314688982395043]])
+
+
+def test_a_dense_path_moved_by_rounding_plans_as_fast_as_given():
+    # With scipy 1.17 one SLSQP run on the moved path stepped far outside the limits,
+    # stayed there until its line search failed, and left a plan of 14.5 s where the
+    # given path plans 5.8 s; the run continued from its best feasible point finds it.
+    where = np.linspace(0, len(DENSE_PATH_CORNERS) - 1, 26)
+    points = np.stack([np.interp(where, np.arange(len(DENSE_PATH_CORNERS)), column)
+                       for column in DENSE_PATH_CORNERS.T], axis=1)
+    given = plan_min_time(points, PAPER, "5455")
+    moved = plan_min_time(points * (1 + 1e-12), PAPER, "5455")
+    assert_valid_plan(moved, points * (1 + 1e-12))
+    assert moved.duration == pytest.approx(given.duration, rel=1e-2)
 
 # --- re-planning from a moving state (what a splice does) -------------------------------
 

@@ -125,12 +125,12 @@ def _candidates(normalized: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _physical(values: np.ndarray, piece_durations: np.ndarray) -> np.ndarray:
     """(3, P, J) peaks in physical units from their normalized values (3·P·J,)."""
-    scale = piece_durations[None, :, None] ** np.array(ORDERS)[:, None, None]
     values = values.reshape(len(ORDERS), len(piece_durations), -1)
     # A piece so short that h^order underflows, or the peak over it overflows, has an
     # unbounded peak unless it is still: inf (never NaN, which would compare as within any
-    # limit).
+    # limit). One so long that h^order overflows has none: 0.
     with np.errstate(over="ignore"):
+        scale = piece_durations[None, :, None] ** np.array(ORDERS)[:, None, None]
         peaks = np.divide(values, scale, out=np.full(values.shape, np.inf), where=scale > 0)
     peaks[values == 0] = 0.0
     return peaks

@@ -40,6 +40,9 @@ _UNSOLVED_RATIO = 1e6
 ORDERS = np.arange(1, 4)
 # How far (as a factor) SLSQP may move a duration from its start when the ends move.
 _LOG_BOUND = np.log(1e3)
+# Log durations of a trial are clipped to ±this: 4e-44 to 3e43 s, where no timing is
+# usable and h^5 (the jerk cost's) is still a finite, nonzero number.
+_LOG_TRIAL_REACH = 100.0
 
 
 def solve_timing(problem: "TimingProblem", durations: np.ndarray, start: np.ndarray,
@@ -155,6 +158,12 @@ class TimingPoint:
         if self._jacobians is not None and np.array_equal(self._jacobians[0], ids):
             return self._jacobians[1:]
         problem, layout = self.problem, self.problem.layout
+        if self.system is None:
+            # an unusable trial (solve_timing): its constant ratios point nowhere; their
+            # formula would divide zero peaks by durations that underflowed to zero
+            self._jacobians = (ids.copy(), np.zeros((len(ids), problem.num_segments)),
+                               np.zeros(problem.num_segments))
+            return self._jacobians[1:]
         pieces, joints = layout.num_pieces, problem.num_joints
         piece, joint = self.piece_joint(ids)
         basis = self._peak_basis(ids)
@@ -165,11 +174,8 @@ class TimingPoint:
         if cost_cotangent is not None:      # one more functional per joint: the cost's
             cotangents = np.concatenate([cotangents, np.moveaxis(cost_cotangent, 2, 0)])
             functional_joints = np.concatenate([joint, np.arange(joints)])
-        if self.system is None:
-            gradients = np.zeros((len(functional_joints), problem.num_segments))
-        else:
-            gradients = self.system.duration_gradients(self.coefficients, self.start, self.end,
-                                                       cotangents, functional_joints)
+        gradients = self.system.duration_gradients(self.coefficients, self.start, self.end,
+                                                   cotangents, functional_joints)
         # the explicit powers of h: 1/h_p^m of a physical peak, the cost's own terms
         order = np.unravel_index(ids, self.ratios.shape)[0] + 1
         rows = gradients[:len(ids)]
@@ -230,11 +236,11 @@ class TimingProblem:
     def point(self, z: np.ndarray) -> TimingPoint:
         state = (z[self.num_segments:].reshape(3, -1) * self.limits
                  if self.free_cycle_state else None)
-        # SLSQP's line search may try a step whose durations overflow (a 200-point straight
-        # line from rest did): infinite durations are refused where they are evaluated, as
-        # any unusable trial is, and warn no one
-        with np.errstate(over="ignore"):
-            durations = np.exp(z[:self.num_segments])
+        # SLSQP's line search may try a step of thousands in log durations (a 200-point
+        # straight line from rest did): such a trial is unusable whatever its exact value,
+        # and kept finite its cost stays finite, so the line search backs off from it (an
+        # infinite cost was accepted as an iterate, after which every step was a NaN)
+        durations = np.exp(np.clip(z[:self.num_segments], -_LOG_TRIAL_REACH, _LOG_TRIAL_REACH))
         return TimingPoint(self, durations, state)
 
     def bounds(self, start: TimingPoint) -> list | None:

@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 from scipy.optimize import minimize
 
+from .feasibility import feasible_step
 from .model import Run, TimingPoint, TimingProblem
 
 # SLSQP stops when the scaled objective (see _objective_scale) changes by less than
@@ -109,7 +110,28 @@ def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
 
 
 def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
-    """SLSQP from ``start``, keeping the best feasible point it evaluated on the way."""
+    """SLSQP from ``start``, keeping the best feasible point it evaluated on the way.
+
+    A run that stops without converging is run once more from the best feasible point it
+    reached, with a fresh curvature model. On densely sampled paths (bench_dense_paths)
+    SLSQP's steps went far outside the limits, stayed outside until its line search
+    failed, and left a plan up to 3.5x the time the second run finds.
+    """
+    run = _run_from(problem, start)
+    if run.converged:
+        return run
+    reached = [point for point in (feasible_step(run.point), run.best_feasible) if point]
+    if not reached:
+        return run
+    restart = min(reached, key=lambda point: point.objective)
+    again = _run_from(problem, restart)
+    best = min([restart] + ([again.best_feasible] if again.best_feasible else []),
+               key=lambda point: point.objective)
+    return Run(again.point, best, run.iterations + again.iterations, again.converged)
+
+
+def _run_from(problem: TimingProblem, start: TimingPoint) -> Run:
+    """One SLSQP run from ``start``, keeping the best feasible point it evaluated."""
     scale = _objective_scale(problem, start)
     slots = _ConstraintSlots(problem)
     best: list[TimingPoint] = []
