@@ -25,15 +25,21 @@ from traj5455_ros.core.timing import single_blas_thread
 LIMITS = Limits(0.225, 2.4, 2.4)
 
 
+def straight_line_path(rng: np.random.Generator, count: int, corners: int, joints: int,
+                       step: float = 0.15) -> np.ndarray:
+    """(count, joints) via points evenly spaced along straight lines through ``corners``
+    random corners (steps uniform in ±``step``)."""
+    path = np.cumsum(rng.uniform(-step, step, (corners, joints)), axis=0)
+    where = np.linspace(0, corners - 1, count)
+    return np.stack([np.interp(where, np.arange(corners), column) for column in path.T],
+                    axis=1)
+
+
 def dense_path(rng: np.random.Generator) -> tuple[np.ndarray, str]:
     corners, joints = int(rng.integers(3, 7)), int(rng.integers(2, 7))
     count = int(rng.integers(15, 61))
     method = ("5455", "5555", "545")[int(rng.integers(3))]
-    path = np.cumsum(rng.uniform(-0.15, 0.15, (corners, joints)), axis=0)
-    where = np.linspace(0, corners - 1, count)
-    points = np.stack([np.interp(where, np.arange(corners), column) for column in path.T],
-                      axis=1)
-    return points, method
+    return straight_line_path(rng, count, corners, joints), method
 
 
 def main() -> None:

@@ -1,10 +1,13 @@
-"""Minimum time on long random-walk paths: our planner, the full SLSQP reference, TOPP-RA.
+"""Minimum time on long paths: our planner, the full SLSQP reference, TOPP-RA.
 
     python3 benchmarks/bench_scale.py [--sizes 50 100 200 400 1000] [--method 5555] [--joints 6]
-                                      [--reference-up-to 200] [--seed 0]
+                                      [--reference-up-to 200] [--seed 0] [--path walk]
 
-The path of issue 11: steps N(0, 0.05) rad per joint, limits v 2-3, a 8-12, j 40-60 per
-joint (seed 0, or --seed). Columns: our compute time, solver iterations and Σh; the SLSQP reference (the full optimizer,
+The path of issue 11 (``--path walk``): steps N(0, 0.05) rad per joint, limits v 2-3, a
+8-12, j 40-60 per joint (seed 0, or --seed). ``--path dense``: N via points evenly spaced
+along straight lines through 5 random corners, as MoveIt sends a Cartesian path
+(bench_dense_paths.py), under the paper's limits. Columns: our compute time, solver
+iterations and Σh; the SLSQP reference (the full optimizer from the same starts,
 ``optimize_timing(solver=solve_slsqp)``) where N ≤ --reference-up-to, and our Σh over it
 ("ours" where our planner is SLSQP itself: below SLP_FROM_SEGMENTS, and for 5455/545/445);
 TOPP-RA 0.6 (v + a only, 2N grid points, when installed) and our time over its time; the
@@ -25,6 +28,8 @@ from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingProblem, optimize_timing, single_blas_thread
 from traj5455_ros.core.timing.slp import slp_applies
+
+from bench_dense_paths import LIMITS as DENSE_LIMITS, straight_line_path
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 
 
@@ -53,6 +58,13 @@ def toppra_seconds(points: np.ndarray, limits: Limits) -> float | None:
     return time.perf_counter() - began
 
 
+def dense_path(num_points: int, joints: int, seed: int = 0):
+    """bench_dense_paths' MoveIt-like path at ``num_points``: 5 corners (steps in ±0.5),
+    the paper's limits."""
+    return straight_line_path(np.random.default_rng(seed), num_points, 5, joints, 0.5), \
+        DENSE_LIMITS
+
+
 def timing_problem(points: np.ndarray, limits: Limits, method: str) -> TimingProblem:
     rest = np.zeros((3, points.shape[1]))
     return TimingProblem(METHODS[method], points, limits.per_joint(points.shape[1]), rest,
@@ -72,14 +84,17 @@ def main() -> None:
     parser.add_argument("--method", default="5555")
     parser.add_argument("--joints", type=int, default=6)
     parser.add_argument("--reference-up-to", type=int, default=200)
-    parser.add_argument("--seed", type=int, default=0, help="of the random walk")
+    parser.add_argument("--seed", type=int, default=0, help="of the path")
+    parser.add_argument("--path", choices=("walk", "dense"), default="walk",
+                        help="the random walk, or a densely sampled straight-line path")
     args = parser.parse_args()
     print(f"{'N':>5} {'ours s':>8} {'iter':>5} {'Σh s':>9} {'ref s':>8} {'Σh/ref':>9} "
           f"{'toppra s':>9} {'ours/tp':>8} {'peak/lim':>9}")
     first = None
     with single_blas_thread():
         for size in args.sizes:
-            points, limits = random_walk(size, args.joints, args.seed)
+            points, limits = {"walk": random_walk, "dense": dense_path}[args.path](
+                size, args.joints, args.seed)
             began = time.perf_counter()
             plan = plan_min_time(points, limits, args.method)
             ours = time.perf_counter() - began

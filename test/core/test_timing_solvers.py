@@ -19,6 +19,7 @@ from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobi
 from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
+from traj5455_ros.core.timing.subsampled import COARSE_SEGMENTS, densely_sampled
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
 
@@ -197,3 +198,34 @@ def test_a_trivial_plan_stays_within_a_tiny_jerk_limit():
         plan = plan_min_time([[0.3, -0.7, 1.1]] * 5, limits, method)
         assert plan.status == "trivial"
         assert peak_ratios(plan.trajectory, limits).max() <= 1 + 1e-12
+
+
+def straight_line_path(num_points, corners):
+    """``num_points`` via points evenly spaced along straight lines through ``corners``."""
+    where = np.linspace(0, len(corners) - 1, num_points)
+    return np.stack([np.interp(where, np.arange(len(corners)), column)
+                     for column in np.asarray(corners).T], axis=1)
+
+
+CORNERS = [[0.0, 0.0, 0.0], [0.4, 0.1, -0.2], [0.5, 0.6, 0.1], [0.1, 0.9, 0.3], [-0.2, 1.0, 0.0]]
+
+
+def test_only_paths_that_turn_gently_count_as_densely_sampled():
+    line = problem_of("5555", straight_line_path(3 * COARSE_SEGMENTS, CORNERS), PAPER)
+    walk = problem_of("5555", random_walk(np.random.default_rng(0), 3 * COARSE_SEGMENTS, 3)[0],
+                      PAPER)
+    short = problem_of("5555", straight_line_path(COARSE_SEGMENTS, CORNERS), PAPER)
+    assert densely_sampled(line)
+    assert not densely_sampled(walk)
+    assert not densely_sampled(short)       # SLSQP plans those from the chord start
+
+
+def test_a_path_sampled_more_densely_plans_about_as_fast():
+    # The same straight lines at 100 and at 160 via points (SLSQP plans the first, SLP the
+    # second): the denser one passes more points, so it takes a little longer (12 %).
+    # From the chord start alone SLP planned it 95 % longer: its steps could not follow
+    # the thin set of feasible timings the dense points leave (see subsampled.py).
+    coarse = plan_min_time(straight_line_path(100, CORNERS), PAPER, "5555")
+    dense = plan_min_time(straight_line_path(160, CORNERS), PAPER, "5555")
+    assert peak_ratios(dense.trajectory, PAPER).max() <= 1 + 1e-9
+    assert dense.duration < 1.2 * coarse.duration

@@ -2,8 +2,8 @@
 
 planner (public API, memory bound), model (iterate + adjoint Jacobian), banded (the
 compressed sparse Jacobian), slsqp and slp (solver drivers), starts (start heuristics),
-feasibility (boundary checks, scaling onto the limits), progress (reports, abandonment),
-blas (one BLAS thread).
+subsampled (the start for densely sampled paths), feasibility (boundary checks, scaling
+onto the limits), progress (reports, abandonment), blas (one BLAS thread).
 """
 
 from .blas import single_blas_thread

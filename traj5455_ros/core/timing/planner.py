@@ -30,6 +30,7 @@ from .progress import Watch
 from .slp import DECAYING_METHODS, slp_applies, slp_serves, solve_slp
 from .slsqp import slsqp_constraint_count, solve_slsqp
 from .starts import chord_timing, displacements, starting_points
+from .subsampled import densely_sampled, subsampled_start
 
 # every piece well defined for a streamer while costing nothing noticeable.
 TRIVIAL_SEGMENT_DURATION = 1e-3
@@ -111,6 +112,13 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         given = ((feasible_step(given) or given)
                  if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None)
     starts, least = starting_points(problem, shape, given)
+    if problem.at_rest and densely_sampled(problem) and (
+            slp_applies(problem) or problem.method.name not in DECAYING_METHODS):
+        # a MoveIt-like path (subsampled.py); SLSQP on the decaying methods found the same
+        # optimum without this start, at half the compute (5555, 80-120 points)
+        dense = subsampled_start(problem, optimize_timing)
+        if dense:
+            starts.append(dense)
     solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
     found, near_misses, iterations = [], [], 0
     for start in starts:
