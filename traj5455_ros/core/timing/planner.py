@@ -112,10 +112,10 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         given = ((feasible_step(given) or given)
                  if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None)
     starts, least = starting_points(problem, shape, given)
-    if problem.at_rest and densely_sampled(problem) and (
-            slp_applies(problem) or problem.method.name not in DECAYING_METHODS):
-        # a MoveIt-like path (subsampled.py); SLSQP on the decaying methods found the same
-        # optimum without this start, at half the compute (5555, 80-120 points)
+    if problem.at_rest and slp_applies(problem) and densely_sampled(problem):
+        # a MoveIt-like path (subsampled.py). Where SLSQP plans it did not pay: 5555 at
+        # 80-120 points reached the same plans without it; 5455 and 545 8-17 % shorter
+        # ones at 100-200 points, but longer ones at 300-400, and each start costs N³ there
         dense = subsampled_start(problem, optimize_timing)
         if dense:
             starts.append(dense)
