@@ -18,7 +18,9 @@ import numpy as np
 from .feasibility import scaled_onto_limits
 from .model import TimingPoint, TimingProblem
 
-COARSE_SEGMENTS = 60
+# Segments of the subsample at most: on 12 random dense paths of 151-400 points (5555,
+# bspl5j) the geometric mean Σh was 9.35 s with 80, 10.77 with 60, 9.46 with 100.
+COARSE_SEGMENTS = 80
 # A path counts as densely sampled when the median cosine between consecutive steps (in
 # units of each joint's velocity limit) is above this: straight or gently curving.
 # Random walks have a median near 0, a sampled straight line 1 but at its corners.
