@@ -113,12 +113,12 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
                  if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None)
     starts, least = starting_points(problem, shape, given)
     if problem.at_rest and slp_applies(problem) and densely_sampled(problem):
-        # a MoveIt-like path (subsampled.py). Where SLSQP plans it did not pay: 5555 at
-        # 80-120 points reached the same plans without it; 5455 and 545 8-17 % shorter
-        # ones at 100-200 points, but longer ones at 300-400, and each start costs N³ there
-        dense = subsampled_start(problem, optimize_timing)
-        if dense:
-            starts.append(dense)
+        # A MoveIt-like path (subsampled.py): its start replaces the chord start (from rest
+        # the first), from which SLP ended 1.2-5.5x longer on all 22 such paths measured, in
+        # as much compute again. Where SLSQP plans it did not pay: 5555 at 80-120 points
+        # reached the same plans without it; 5455 and 545 8-17 % shorter ones at 100-200
+        # points, but longer ones at 300-400, and each start costs N³ there.
+        starts[0] = subsampled_start(problem, optimize_timing) or starts[0]
     solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
     found, near_misses, iterations = [], [], 0
     for start in starts:
