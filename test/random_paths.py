@@ -1,4 +1,5 @@
-"""Hypothesis strategy shared by property tests: random millimetre walks from the origin."""
+"""Paths shared by tests: random millimetre walks from the origin (a hypothesis strategy), and
+via points sampled evenly along straight lines, as MoveIt sends a Cartesian path."""
 
 import numpy as np
 from hypothesis import strategies as st
@@ -16,3 +17,11 @@ def millimetre_walks(draw, joints: int, points: tuple[int, int], max_step_mm: in
     if np.ptp(positions, axis=0).max() < 1e-3:
         positions[-1] += 0.05
     return positions
+
+
+def straight_line_path(num_points: int, corners) -> np.ndarray:
+    """``num_points`` via points evenly spaced along straight lines through ``corners``."""
+    corners = np.asarray(corners)
+    where = np.linspace(0, len(corners) - 1, num_points)
+    return np.stack([np.interp(where, np.arange(len(corners)), column)
+                     for column in corners.T], axis=1)

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.optimize import minimize
 
+from random_paths import straight_line_path
 from traj5455_ros.core import (METHODS, BoundaryState, InfeasibleError, Limits, PlanningError,
                                interpolate, plan_min_time)
 from traj5455_ros.core import assembly
@@ -334,9 +335,7 @@ def test_a_dense_path_moved_by_rounding_plans_as_fast_as_given():
     # With scipy 1.17 one SLSQP run on the moved path stepped far outside the limits,
     # stayed there until its line search failed, and left a plan of 14.5 s where the
     # given path plans 5.8 s; the run continued from its best feasible point finds it.
-    where = np.linspace(0, len(DENSE_PATH_CORNERS) - 1, 26)
-    points = np.stack([np.interp(where, np.arange(len(DENSE_PATH_CORNERS)), column)
-                       for column in DENSE_PATH_CORNERS.T], axis=1)
+    points = straight_line_path(26, DENSE_PATH_CORNERS)
     given = plan_min_time(points, PAPER, "5455")
     moved = plan_min_time(points * (1 + 1e-12), PAPER, "5455")
     assert_valid_plan(moved, points * (1 + 1e-12))

@@ -8,8 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from traj5455_ros.core import METHODS, interpolate
-from traj5455_ros.core.peaks import (_DEGENERATE, _SAME_POINT, _candidates, _cubic_roots,
-                                     _quadratic_roots, peak_values, piece_peaks,
+from traj5455_ros.core.peaks import (_DEGENERATE, _SAME_POINT, _cubic_roots, _quadratic_roots,
+                                     candidate_extremes, peak_values, piece_peaks,
                                      runner_up_peaks)
 
 root = st.floats(-2, 2, allow_nan=False)
@@ -72,14 +72,14 @@ def brute_peaks(normalized):
 
 
 @given(seed=st.integers(0, 2**32 - 1), degenerate=st.sampled_from(["none", "zero", "tiny"]))
-def test_candidates_reach_every_sampled_peak_of_random_pieces(seed, degenerate):
+def testcandidate_extremes_reach_every_sampled_peak_of_random_pieces(seed, degenerate):
     rng = np.random.default_rng(seed)
     normalized = rng.normal(size=(4, 6, 3))
     if degenerate == "zero":
         normalized[:, 5] = 0.0            # quartic pieces: the velocity's slope is quadratic
     elif degenerate == "tiny":
         normalized[:, 5] *= _DEGENERATE * 1e-3
-    points, values = _candidates(normalized)
+    points, values = candidate_extremes(normalized)
     assert np.all((points >= 0) & (points <= 1))
     peaks = values.max(axis=0).reshape(3, -1)
     sampled = brute_peaks(normalized)
@@ -94,7 +94,7 @@ def test_a_triple_root_inside_the_piece_is_a_candidate():
     velocity = np.array([1 / 64 - 1, -1 / 8, 3 / 8, -1 / 2, 1 / 4])   # low power first
     normalized = np.zeros((1, 6, 1))
     normalized[0, 1:, 0] = velocity / np.arange(1, 6)   # ĉ_k = velocity_(k-1) / k
-    points, values = _candidates(normalized)
+    points, values = candidate_extremes(normalized)
     assert 0.5 in points[2:, 0]
     assert values[:, 0].max() == 1.0
 
@@ -103,7 +103,8 @@ def test_peak_values_are_the_values_of_piece_peaks():
     rng = np.random.default_rng(5)
     for method in METHODS:
         trajectory = interpolate(rng.normal(size=(9, 3)), rng.uniform(0.2, 2, 8), method)
-        values, locations = piece_peaks(trajectory.normalized, trajectory.piece_durations)
+        values, locations = piece_peaks(candidate_extremes(trajectory.normalized),
+                                        trajectory.piece_durations)
         assert np.array_equal(peak_values(trajectory.normalized, trajectory.piece_durations),
                               values)
         assert np.array_equal(trajectory.piece_peaks, values)
@@ -128,8 +129,9 @@ def test_the_runner_up_is_the_largest_other_extreme(seed, quartic):
     if quartic:
         normalized[:, 5] = 0.0
     durations = rng.uniform(0.5, 2.0, 3)
-    peaks, peak_locations = piece_peaks(normalized, durations)
-    values, locations = runner_up_peaks(normalized, durations)
+    candidates = candidate_extremes(normalized)
+    peaks, peak_locations = piece_peaks(candidates, durations)
+    values, locations = runner_up_peaks(candidates, durations)
     for (k, p, j) in np.ndindex(values.shape):
         order, h = k + 1, durations[p] ** (k + 1)
         s, size = extremes(normalized[p, :, j], order)
@@ -151,8 +153,9 @@ def test_a_jerk_inside_the_piece_nearly_as_large_as_at_its_end_is_the_runner_up(
     jerk = np.array([-0.279, -3.84, 5.12])          # low power first
     normalized = np.zeros((1, 6, 1))
     normalized[0, 3:, 0] = jerk / np.array([6.0, 24.0, 60.0])
-    values, locations = runner_up_peaks(normalized, np.ones(1))
-    peaks, at = piece_peaks(normalized, np.ones(1))
+    candidates = candidate_extremes(normalized)
+    values, locations = runner_up_peaks(candidates, np.ones(1))
+    peaks, at = piece_peaks(candidates, np.ones(1))
     assert at[2, 0, 0] == 1.0 and peaks[2, 0, 0] == pytest.approx(1.001)
     assert locations[2, 0, 0] == pytest.approx(0.375)
     assert values[2, 0, 0] == pytest.approx(0.999)

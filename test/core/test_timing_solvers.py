@@ -8,6 +8,7 @@ from numpy.polynomial.polynomial import polyval
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from random_paths import straight_line_path
 from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, PlanningError,
                                peak_ratios, plan_min_time)
 from traj5455_ros.core.costs import make_cost
@@ -198,13 +199,6 @@ def test_a_trivial_plan_stays_within_a_tiny_jerk_limit():
         plan = plan_min_time([[0.3, -0.7, 1.1]] * 5, limits, method)
         assert plan.status == "trivial"
         assert peak_ratios(plan.trajectory, limits).max() <= 1 + 1e-12
-
-
-def straight_line_path(num_points, corners):
-    """``num_points`` via points evenly spaced along straight lines through ``corners``."""
-    where = np.linspace(0, len(corners) - 1, num_points)
-    return np.stack([np.interp(where, np.arange(len(corners)), column)
-                     for column in np.asarray(corners).T], axis=1)
 
 
 CORNERS = [[0.0, 0.0, 0.0], [0.4, 0.1, -0.2], [0.5, 0.6, 0.1], [0.1, 0.9, 0.3], [-0.2, 1.0, 0.0]]

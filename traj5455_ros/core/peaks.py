@@ -78,7 +78,7 @@ def _cubic_roots(c0, c1, c2, c3) -> np.ndarray:
     return roots
 
 
-def _candidates(normalized: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def candidate_extremes(normalized: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Points of [0, 1] that include every extreme of each derivative, and |derivative|
     there, each (5, 3·P·J): columns are (order, piece, joint), rows the two ends, then
     the real roots of the next derivative (real parts of complex ones, harmless).
@@ -139,13 +139,14 @@ def _physical(values: np.ndarray, piece_durations: np.ndarray) -> np.ndarray:
 def peak_values(normalized: np.ndarray, piece_durations: np.ndarray) -> np.ndarray:
     """Peak |velocity|, |acceleration|, |jerk| per piece and joint, (3, P, J), in
     physical units, for ``normalized`` (P, 6, J) coefficients in s = τ/h."""
-    return _physical(_candidates(normalized)[1].max(axis=0), piece_durations)
+    return _physical(candidate_extremes(normalized)[1].max(axis=0), piece_durations)
 
 
-def piece_peaks(normalized: np.ndarray,
+def piece_peaks(candidates: tuple[np.ndarray, np.ndarray],
                 piece_durations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``peak_values`` and where the peaks are: normalized time s ∈ [0, 1], (3, P, J)."""
-    points, values = _candidates(normalized)
+    """``peak_values`` and where the peaks are: normalized time s ∈ [0, 1], (3, P, J),
+    from the ``candidate_extremes`` of the normalized coefficients."""
+    points, values = candidates
     # argmax along the short axis costs more than the rest together on long
     # trajectories: peak_values serves callers that need no locations
     best = np.argmax(values, axis=0)
@@ -154,17 +155,17 @@ def piece_peaks(normalized: np.ndarray,
             points[best, every].reshape(len(ORDERS), len(piece_durations), -1))
 
 
-def runner_up_peaks(normalized: np.ndarray,
+def runner_up_peaks(candidates: tuple[np.ndarray, np.ndarray],
                     piece_durations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The largest |derivative| at a candidate other than the peak's (further than
     _SAME_POINT from it), in physical units, and where it is: each (3, P, J); 0 where the
-    peak is the only extreme.
+    peak is the only extreme. ``candidates``: as for ``piece_peaks``.
 
     A peak is the larger of its extremes, so where two are nearly equal (a jerk at a
     piece's end and inside it) a step moves it from one to the other, and its gradient
     describes only the one it is at now.
     """
-    points, values = _candidates(normalized)
+    points, values = candidates
     every = np.arange(values.shape[1])
     peak = points[np.argmax(values, axis=0), every]
     others = np.where(np.abs(points - peak) > _SAME_POINT, values, 0.0)

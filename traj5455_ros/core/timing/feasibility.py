@@ -7,7 +7,7 @@ import numpy as np
 
 from ..errors import InfeasibleError
 from ..limits import QUANTITIES
-from .model import FEASIBILITY_TOLERANCE, ORDERS, TimingPoint
+from .model import FEASIBILITY_TOLERANCE, ORDERS, Run, TimingPoint
 
 # Restoring a point the solver left a hair (at most _PROJECTION_REACH, relative) outside the
 # limits: ratios above 1 - _NEAR_ACTIVE take part and end at 1 - _PROJECTION_MARGIN (the
@@ -90,6 +90,12 @@ def feasible_step(point: TimingPoint) -> TimingPoint | None:
     if not (problem.at_rest or problem.free_cycle_state):
         return _projected(point)
     return scaled_onto_limits(point)
+
+
+def feasible_results(run: Run) -> list[TimingPoint]:
+    """The feasible points a solver run reached: where it stopped, stepped inside if it
+    stopped a hair outside (SLSQP may), and the best feasible point it evaluated."""
+    return [point for point in (feasible_step(run.point), run.best_feasible) if point]
 
 
 def toward_feasible(near: TimingPoint, feasible: TimingPoint) -> TimingPoint | None:

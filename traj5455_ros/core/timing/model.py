@@ -23,7 +23,7 @@ from ..assembly import COEFFICIENTS_PER_PIECE, FALLING, System
 from ..costs import Cost
 from ..errors import PlanningError
 from ..methods import Method
-from ..peaks import peak_values, piece_peaks, runner_up_peaks
+from ..peaks import candidate_extremes, peak_values, piece_peaks, runner_up_peaks
 from ..trajectory import Trajectory
 from .progress import Watch
 
@@ -104,7 +104,7 @@ class TimingPoint:
             self.system, self.coefficients = solved
             # the durations the coefficients were solved with (assembly.piece_knots)
             self.piece_durations = self.system.piece_durations
-            values, self.locations = piece_peaks(self.coefficients, self.piece_durations)
+            values, self.locations = piece_peaks(self.extremes, self.piece_durations)
             self.ratios = values / problem.limits[:, None, :]
         else:
             self.system = None
@@ -128,10 +128,16 @@ class TimingPoint:
         return self.problem.cost.value(self.coefficients, self.piece_durations)
 
     @cached_property
+    def extremes(self) -> tuple[np.ndarray, np.ndarray]:
+        """``peaks.candidate_extremes`` of the coefficients: kept for the runner-ups, which
+        SLP asks for at every iterate."""
+        return candidate_extremes(self.coefficients)
+
+    @cached_property
     def runner_ups(self) -> tuple[np.ndarray, np.ndarray]:
         """Each constraint's largest other extreme (``peaks.runner_up_peaks``): its ratio
         and its normalized location, each (3, P, J)."""
-        values, locations = runner_up_peaks(self.coefficients, self.piece_durations)
+        values, locations = runner_up_peaks(self.extremes, self.piece_durations)
         return values / self.problem.limits[:, None, :], locations
 
     def _peak_basis(self, ids: np.ndarray, locations: np.ndarray | None = None) -> np.ndarray:

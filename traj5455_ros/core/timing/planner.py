@@ -23,8 +23,8 @@ from ..assembly import COEFFICIENTS_PER_PIECE
 from ..methods import get_method
 from ..trajectory import Trajectory
 from .blas import single_blas_thread
-from .feasibility import (check_boundary_feasible, feasible_step, infeasible_message,
-                          toward_feasible)
+from .feasibility import (check_boundary_feasible, feasible_results, feasible_step,
+                          infeasible_message, toward_feasible)
 from .model import GIVEN_TIMING_TOLERANCE, TimingPoint, TimingProblem
 from .progress import Watch
 from .slp import DECAYING_METHODS, slp_applies, slp_serves, solve_slp
@@ -125,9 +125,8 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         run = solve(problem, start)
         iterations += run.iterations
         least = min([least, run.point], key=lambda p: p.max_ratio)
-        # SLSQP may stop a hair outside the limits: step back inside, or fall back on
-        # the best feasible point it evaluated (the start itself, at worst)
-        candidates = [p for p in (feasible_step(run.point), run.best_feasible) if p]
+        # a feasible start is one of them, at worst
+        candidates = feasible_results(run)
         if not candidates and run.point.max_ratio <= 1 + _RESTORE_REACH and slp_serves(problem):
             # next to a millisecond segment one Newton step can miss; the elastic LP steps
             # of SLP find the way in (SLSQP's stopping point differed by 1e-7 between

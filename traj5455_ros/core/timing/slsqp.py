@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 from scipy.optimize import minimize
 
-from .feasibility import feasible_step
+from .feasibility import feasible_results
 from .model import Run, TimingPoint, TimingProblem
 
 # SLSQP stops when the scaled objective (see _objective_scale) changes by less than
@@ -120,7 +120,7 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
     run = _run_from(problem, start)
     if run.converged:
         return run
-    reached = [point for point in (feasible_step(run.point), run.best_feasible) if point]
+    reached = feasible_results(run)
     if not reached:
         return run
     restart = min(reached, key=lambda point: point.objective)
