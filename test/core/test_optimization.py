@@ -283,7 +283,7 @@ def test_long_sequences_use_a_subset_of_constraints_with_the_same_result(monkeyp
     points = rng.uniform(-0.5, 0.5, (60, 2))
     problem = TimingProblem(METHODS["5455"], points, PAPER.per_joint(2), np.zeros((3, 2)),
                             np.zeros((3, 2)), make_cost("time", {}))
-    assert slsqp._ConstraintSlots(problem).ids is not None     # the subset is in use
+    assert slsqp.slsqp_constraint_count(problem) < problem.num_constraints  # a subset
     subset = plan_min_time(points, PAPER)
     monkeypatch.setattr(slsqp, "_MIN_SLOTS", 10**6)            # every constraint
     full = plan_min_time(points, PAPER)

@@ -5,7 +5,7 @@ given timings within round-off, and trivial plans within tiny limits."""
 import numpy as np
 import pytest
 from numpy.polynomial.polynomial import polyval
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from random_paths import straight_line_path
@@ -16,8 +16,10 @@ from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.peaks import derivative_polynomial
 from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
 from traj5455_ros.core.timing.banded import _colours, banded_ratio_jacobian
+from traj5455_ros.core.timing.feasibility import feasible_results
 from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
 from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
+from traj5455_ros.core.timing import slsqp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
 from traj5455_ros.core.timing.subsampled import COARSE_SEGMENTS, densely_sampled
@@ -115,22 +117,30 @@ def test_a_row_read_at_the_runner_up_is_the_derivative_of_that_extreme(method):
 
 
 @settings(max_examples=10, deadline=None)
+@example(seed=227, num_points=3, num_joints=1, method="434")
 @given(seed=st.integers(0, 2**32 - 1), num_points=st.integers(2, 20),
        num_joints=st.integers(1, 3), method=st.sampled_from(sorted(DECAYING_METHODS)))
 def test_slp_plans_within_the_limits_near_slsqp(seed, num_points, num_joints, method):
     rng = np.random.default_rng(seed)
     points = rng.uniform(-0.2, 0.2, (num_points, num_joints))
+    problem = problem_of(method, points, PAPER)
     runs = {}
     for solver in (solve_slp, solve_slsqp):
-        point, iterations, _ = optimize_timing(problem_of(method, points, PAPER), solver=solver)
+        point, iterations, _ = optimize_timing(problem, solver=solver)
         runs[solver] = point
         assert point.max_ratio <= 1 + 1e-12        # the exact peaks, not the band
         assert point.max_ratio >= 1 - 1e-6         # a limit binds
-    # near the full optimizer's optimum. On short random paths (where the planner never
-    # uses SLP: it starts at SLP_FROM_SEGMENTS) SLP can settle in a neighbouring local optimum,
-    # found up to 0.87 % above SLSQP's (5555, 9 points, seed 255); on the long paths it
-    # plans, bench_scale.py measures it within 5.1e-4 of SLSQP
-    assert runs[solve_slp].objective <= runs[solve_slsqp].objective * 1.01
+    # Near the full optimizer's optimum, or at a local optimum of its own. On short random
+    # paths (where the planner never uses SLP: it starts at SLP_FROM_SEGMENTS) SLP can
+    # settle in a neighbouring local optimum, which SLSQP started there cannot improve:
+    # seen in 2 draws of 400, up to 11 % above SLSQP's (434, one joint, seeds 227 and
+    # 1928309970). On the long paths it plans, bench_scale.py measures it within 5.1e-4.
+    slp, slsqp_optimum = runs[solve_slp], runs[solve_slsqp]
+    if slp.objective > slsqp_optimum.objective * 1.01:
+        polished = solve_slsqp(problem, slp)
+        assert polished.converged
+        assert all(point.objective >= slp.objective * (1 - 1e-6)
+                   for point in feasible_results(polished))
 
 
 def test_slp_steps_past_a_peak_that_passes_between_two_extremes():
@@ -223,3 +233,19 @@ def test_a_path_sampled_more_densely_plans_about_as_fast():
     dense = plan_min_time(straight_line_path(160, CORNERS), PAPER, "5555")
     assert peak_ratios(dense.trajectory, PAPER).max() <= 1 + 1e-9
     assert dense.duration < 1.3 * coarse.duration
+
+
+# two lines through 5 joints, sampled as a Cartesian path arrives from MoveIt
+GENTLE_CORNERS = [[-0.14, -0.08, -0.08, -0.05, -0.11], [-0.14, -0.02, -0.13, 0.08, 0.0],
+                  [-0.2, -0.16, -0.05, 0.0, -0.05]]
+
+
+def test_a_short_sampled_path_plans_as_fast_as_with_every_constraint_in_view(monkeypatch):
+    # With random walks' 1.5 slots per variable SLSQP stopped 14 % above the plan that
+    # sees every peak constraint: near their limits, the ratios outnumbered the slots.
+    points = straight_line_path(28, GENTLE_CORNERS)
+    planned = plan_min_time(points, PAPER, "545")
+    monkeypatch.setattr(slsqp, "_MIN_SLOTS", 10 ** 9)
+    every = plan_min_time(points, PAPER, "545")
+    assert peak_ratios(planned.trajectory, PAPER).max() <= 1 + 1e-9
+    assert planned.duration <= (1 + 1e-3) * every.duration

@@ -7,6 +7,8 @@ state is not rest.
 
 from __future__ import annotations
 
+from functools import partial
+
 import time
 from dataclasses import dataclass
 from enum import Enum
@@ -28,7 +30,7 @@ from .feasibility import (check_boundary_feasible, feasible_results, feasible_st
 from .model import GIVEN_TIMING_TOLERANCE, TimingPoint, TimingProblem
 from .progress import Watch
 from .slp import DECAYING_METHODS, slp_applies, slp_serves, solve_slp
-from .slsqp import slsqp_constraint_count, solve_slsqp
+from .slsqp import SLOTS_PER_VARIABLE, slsqp_constraint_count, solve_slsqp
 from .starts import chord_timing, displacements, starting_points
 from .subsampled import densely_sampled, subsampled_start
 
@@ -118,7 +120,12 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         # as much compute again. Where SLSQP plans it did not pay: 5555 at 80-120 points
         # reached the same plans without it; 5455 and 545 8-17 % shorter ones at 100-200
         # points, but longer ones at 300-400, and each start costs N³ there.
-        starts[0] = subsampled_start(problem, optimize_timing) or starts[0]
+        # The subsample's plan is only a start: planned with random walks' share of SLSQP's
+        # slots instead of a gentle path's, the whole plans at 100-1000 points came within
+        # -1 to +2 % in 0.5-0.7x the compute (bench_scale.py --path dense, 5555, bspl5j).
+        coarse_solver = partial(solve_slsqp, per_variable=SLOTS_PER_VARIABLE)
+        starts[0] = (subsampled_start(problem, partial(optimize_timing, solver=coarse_solver))
+                     or starts[0])
     solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
     found, near_misses, iterations = [], [], 0
     for start in starts:

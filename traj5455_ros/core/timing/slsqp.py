@@ -16,6 +16,7 @@ from scipy.optimize import minimize
 
 from .feasibility import feasible_results
 from .model import Run, TimingPoint, TimingProblem
+from .subsampled import COARSE_SEGMENTS, turns_gently
 
 # SLSQP stops when the scaled objective (see _objective_scale) changes by less than
 # _FTOL between iterations, _LONG_FTOL from _LONG_VARIABLES on. scipy 1.11's and 1.17's
@@ -32,16 +33,30 @@ _BASE_ITERATIONS, _ITERATIONS_PER_VARIABLE = 100, 3
 _INFEASIBLE_START_ITERATIONS = 50
 # On long sequences SLSQP sees only this many of the largest peak ratios (see
 # _ConstraintSlots): per duration variable, and at least.
-_SLOTS_PER_VARIABLE = 1.5
+SLOTS_PER_VARIABLE = 1.5
 _MIN_SLOTS = 60
+# On a path that turns gently (a sampled Cartesian path) up to COARSE_SEGMENTS, the
+# ratios near their limits outnumbered the slots (1.6 binding per variable at one 545
+# optimum), the largest changed from step to step, and SLSQP stopped in plans 8 % longer
+# on geometric mean than with every constraint in view, up to 1.75x (bench_dense_paths.py
+# --every-constraint). 3 and 4 per variable were as erratic; 6 came within 0.1 %, for
+# 2.7x the compute. Beyond, 6 took 5455 27-79 s at 151-200 points (bench_scale.py --path
+# dense).
+_GENTLE_SLOTS_PER_VARIABLE = 6
 # Norm of the scaled objective's gradient in log durations at the start (see
 # _objective_scale).
 _START_GRADIENT_NORM = 0.5
 
 
+def slots_per_variable(problem: TimingProblem) -> float:
+    """How many of the largest peak ratios SLSQP sees per variable on long sequences."""
+    gentle = problem.num_segments <= COARSE_SEGMENTS and turns_gently(problem)
+    return _GENTLE_SLOTS_PER_VARIABLE if gentle else SLOTS_PER_VARIABLE
+
+
 def slsqp_constraint_count(problem: TimingProblem) -> int:
     """How many peak constraints SLSQP sees (see _ConstraintSlots)."""
-    slots = _ConstraintSlots(problem)
+    slots = _ConstraintSlots(problem, slots_per_variable(problem))
     return problem.num_constraints if slots.ids is None else slots.size
 
 
@@ -56,9 +71,9 @@ class _ConstraintSlots:
     the same constraint; only near-inactive slots change hands.
     """
 
-    def __init__(self, problem: TimingProblem):
+    def __init__(self, problem: TimingProblem, per_variable: float):
         total = problem.num_constraints
-        self.size = max(_MIN_SLOTS, int(_SLOTS_PER_VARIABLE * problem.num_segments))
+        self.size = max(_MIN_SLOTS, int(per_variable * problem.num_segments))
         # slots pay off only where they leave out most constraints
         self.ids = None if 2 * self.size >= total else np.zeros(0, dtype=int)
         self.all = np.arange(total)
@@ -109,31 +124,35 @@ def _iteration_cap(start: TimingPoint, num_variables: int) -> int:
     return cap if start.feasible else min(cap, _INFEASIBLE_START_ITERATIONS)
 
 
-def solve_slsqp(problem: TimingProblem, start: TimingPoint) -> Run:
+def solve_slsqp(problem: TimingProblem, start: TimingPoint,
+                per_variable: float | None = None) -> Run:
     """SLSQP from ``start``, keeping the best feasible point it evaluated on the way.
+    ``per_variable``: the constraints it sees per variable on long sequences (default
+    ``slots_per_variable``).
 
     A run that stops without converging is run once more from the best feasible point it
     reached, with a fresh curvature model. On densely sampled paths (bench_dense_paths)
     SLSQP's steps went far outside the limits, stayed outside until its line search
     failed, and left a plan up to 3.5x the time the second run finds.
     """
-    run = _run_from(problem, start)
+    per_variable = per_variable or slots_per_variable(problem)
+    run = _run_from(problem, start, per_variable)
     if run.converged:
         return run
     reached = feasible_results(run)
     if not reached:
         return run
     restart = min(reached, key=lambda point: point.objective)
-    again = _run_from(problem, restart)
+    again = _run_from(problem, restart, per_variable)
     best = min([restart] + ([again.best_feasible] if again.best_feasible else []),
                key=lambda point: point.objective)
     return Run(again.point, best, run.iterations + again.iterations, again.converged)
 
 
-def _run_from(problem: TimingProblem, start: TimingPoint) -> Run:
+def _run_from(problem: TimingProblem, start: TimingPoint, per_variable: float) -> Run:
     """One SLSQP run from ``start``, keeping the best feasible point it evaluated."""
     scale = _objective_scale(problem, start)
-    slots = _ConstraintSlots(problem)
+    slots = _ConstraintSlots(problem, per_variable)
     best: list[TimingPoint] = []
     newest: dict[bytes, TimingPoint] = {}   # SLSQP asks for values, then gradients, there
 

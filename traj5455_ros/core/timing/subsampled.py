@@ -30,13 +30,16 @@ _SAMPLES_PER_POINT = 20
 
 
 def densely_sampled(problem: TimingProblem) -> bool:
-    """More via points than COARSE_SEGMENTS + 1 along a path that turns gently from each
-    step to the next."""
-    if problem.num_segments <= COARSE_SEGMENTS:
-        return False
+    """More via points than COARSE_SEGMENTS + 1 along a path that turns gently."""
+    return problem.num_segments > COARSE_SEGMENTS and turns_gently(problem)
+
+
+def turns_gently(problem: TimingProblem) -> bool:
+    """Whether the path turns gently from each step to the next, as one sampled along
+    lines or smooth curves does (and a random walk does not)."""
     steps = np.diff(problem.points, axis=0) / problem.limits[0]
     lengths = np.linalg.norm(steps, axis=1)
-    if not np.all(lengths > 0):
+    if len(steps) < 2 or not np.all(lengths > 0):
         return False
     cosines = np.einsum("ij,ij->i", steps[:-1], steps[1:]) / (lengths[:-1] * lengths[1:])
     return bool(np.median(cosines) > _SMOOTH_TURN)
@@ -49,8 +52,8 @@ def _arc_length(points: np.ndarray, limits: np.ndarray) -> np.ndarray:
 
 def subsampled_start(problem: TimingProblem, optimize) -> TimingPoint | None:
     """From rest: the timing read off the plan of a subsample (every k-th via point and the
-    last), scaled onto the limits; ``optimize`` is ``planner.optimize_timing``. None when
-    two via points would share a time."""
+    last), scaled onto the limits, or None when two via points would share a time.
+    ``optimize`` plans the subsample (``planner.optimize_timing`` with a solver)."""
     points = problem.points
     stride = -(-problem.num_segments // COARSE_SEGMENTS)
     kept = np.unique(np.append(np.arange(0, len(points), stride), len(points) - 1))
