@@ -2,6 +2,7 @@
 move by 1e-12 (relative): the planner's sensitivity on MoveIt-like input.
 
     python3 benchmarks/bench_dense_paths.py [--paths 60] [--seed 7] [--every-constraint]
+                                            [--points 15 60] [--joints 2 6]
 
 Each path runs through 3-6 random corners (steps uniform in ±0.15 m, 2-6 joints) and is
 sampled at 15-60 evenly spaced via points, as a Cartesian path arrives from MoveIt; the
@@ -9,7 +10,8 @@ method is 5455, 5555 or 545 at random, under the paper's limits. Each is planned
 and with every position moved by a relative 1e-12 (far below any robot's resolution).
 Prints how many plans did not converge, the distribution of Σh(moved) / Σh(given) (a
 planner whose result does not depend on rounding would print 1 everywhere), and the
-geometric mean of Σh and the total compute over all plans (to compare two checkouts:
+geometric mean of Σh, the total compute over all plans and its median and largest per
+plan (to compare two checkouts:
 ``PYTHONPATH=<checkout> python3 benchmarks/bench_dense_paths.py``). With
 ``--every-constraint``, each path as given is also planned by SLSQP seeing every peak
 constraint (no ``_ConstraintSlots``, slower), and Σh(planned) / Σh(every constraint) is
@@ -39,11 +41,14 @@ def straight_line_path(rng: np.random.Generator, count: int, corners: int, joint
                     axis=1)
 
 
-def dense_path(rng: np.random.Generator) -> tuple[np.ndarray, str]:
-    corners, joints = int(rng.integers(3, 7)), int(rng.integers(2, 7))
-    count = int(rng.integers(15, 61))
+def dense_path(rng: np.random.Generator, points: tuple[int, int] = (15, 60),
+               joints: tuple[int, int] = (2, 6)) -> tuple[np.ndarray, str]:
+    """Via points, at least and at most ``points`` of them through ``joints`` joints, and a
+    method."""
+    corners, num_joints = int(rng.integers(3, 7)), int(rng.integers(joints[0], joints[1] + 1))
+    count = int(rng.integers(points[0], points[1] + 1))
     method = ("5455", "5555", "545")[int(rng.integers(3))]
-    return straight_line_path(rng, count, corners, joints), method
+    return straight_line_path(rng, count, corners, num_joints), method
 
 
 def main() -> None:
@@ -52,17 +57,19 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--every-constraint", action="store_true",
                         help="also plan with SLSQP seeing every constraint")
+    parser.add_argument("--points", type=int, nargs=2, default=(15, 60), metavar=("LOW", "HIGH"))
+    parser.add_argument("--joints", type=int, nargs=2, default=(2, 6), metavar=("LOW", "HIGH"))
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
-    ratios, unconverged, durations, compute, against_every = [], 0, [], 0.0, []
+    ratios, unconverged, durations, compute, against_every = [], 0, [], [], []
     with single_blas_thread():
         for _ in range(args.paths):
-            points, method = dense_path(rng)
+            points, method = dense_path(rng, args.points, args.joints)
             given = plan_min_time(points, LIMITS, method)
             moved = plan_min_time(points * (1 + 1e-12), LIMITS, method)
             unconverged += sum(plan.status is PlanStatus.NOT_CONVERGED for plan in (given, moved))
             durations += [given.duration, moved.duration]
-            compute += given.compute_seconds + moved.compute_seconds
+            compute += [given.compute_seconds, moved.compute_seconds]
             ratios.append(moved.duration / given.duration)
             if args.every_constraint:
                 with mock.patch.object(slsqp, "_MIN_SLOTS", np.iinfo(int).max):
@@ -74,7 +81,8 @@ def main() -> None:
           f"median {np.median(ratios):.4f}  p90 {np.quantile(ratios, 0.9):.3f}  "
           f"max {ratios.max():.3f};  {(np.abs(ratios - 1) > 0.01).sum()} move by more than 1 %")
     print(f"geometric mean Σh {np.exp(np.mean(np.log(durations))):.4f} s; compute "
-          f"{compute:.1f} s in all")
+          f"{sum(compute):.1f} s in all, per plan median {np.median(compute):.2f} s, "
+          f"max {max(compute):.2f} s")
     if against_every:
         against_every = np.array(against_every)
         print(f"Σh(given) / Σh(every constraint): geometric mean "
