@@ -26,7 +26,7 @@ traj5455_planner:
     max_via_points: 1000            # bounds of a request: rejected, with the bound, beyond them
     max_duration: 600.0             # s
     max_planned_trajectory_points: 100000
-    max_compute_time: 10.0          # s, then the plan is abandoned
+    max_compute_time: 30.0          # s, then the plan is abandoned
     goal_timing: 'retime'           # ~/follow_joint_trajectory: retime (minimum time) or keep
     path_position_tolerance: 0.0    # m, 0: not checked
     goal_position_tolerance: 0.0    # m, 0: not checked

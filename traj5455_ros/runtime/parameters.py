@@ -109,7 +109,11 @@ PLANNER_PARAMETERS: tuple[ParameterSpec, ...] = (
                   "Plans whose ~/planned_trajectory (sampled at publish_rate) would hold "
                   "more points are rejected, on arrival when a lower bound of the "
                   "duration already says so", minimum=2, maximum=10000000),
-    ParameterSpec("max_compute_time", "double", 10.0,
+    # 30 s, not 10: 81-point Cartesian paths of the 3-axis gantry took a median 6.5 s and
+    # up to 12.5 s on a 2-core machine (bench_dense_paths.py --points 81 81 --joints 3 3
+    # --paths 6). With the process worker a cancel or a newer request stops a plan at once,
+    # so the bound only says how long a hopeless request may hold the worker.
+    ParameterSpec("max_compute_time", "double", 30.0,
                   "A plan still computing after this long is abandoned and its request "
                   "rejected (s)", minimum=1e-3, maximum=3600.0),
     ParameterSpec("goal_timing", "string", "retime",
