@@ -22,7 +22,8 @@ from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
 from traj5455_ros.core.timing import slsqp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
-from traj5455_ros.core.timing.subsampled import COARSE_SEGMENTS, densely_sampled
+from traj5455_ros.core.timing.subsampled import (COARSE_SEGMENTS, densely_sampled,
+                                                  turns_gently)
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
 
@@ -222,6 +223,7 @@ def test_only_paths_that_turn_gently_count_as_densely_sampled():
     assert densely_sampled(line)
     assert not densely_sampled(walk)
     assert not densely_sampled(short)       # SLSQP plans those from the chord start
+    assert turns_gently(short) and not turns_gently(walk)   # SLSQP's share of slots
 
 
 def test_a_path_sampled_more_densely_plans_about_as_fast():

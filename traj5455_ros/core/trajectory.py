@@ -173,8 +173,8 @@ class Trajectory:
     def evaluate(self, t, derivative: int = 0) -> np.ndarray:
         """The derivative-th time derivative at times t: (len(t), J), or (J,) for scalar t."""
         if not (isinstance(derivative, Integral) and 0 <= derivative < COEFFICIENTS_PER_PIECE):
-            raise EvaluationError(f"derivative: must be an integer 0 to {COEFFICIENTS_PER_PIECE - 1}, "
-                                  f"got {derivative!r}")
+            raise EvaluationError(f"derivative: must be an integer 0 to "
+                                  f"{COEFFICIENTS_PER_PIECE - 1}, got {derivative!r}")
         return self._ppoly(self._within_duration(t), nu=derivative)
 
     def derivatives(self, t, count: int) -> np.ndarray:

@@ -79,7 +79,8 @@ class _ConstraintSlots:
         self.all = np.arange(total)
 
     def constraint_ids(self, point: TimingPoint) -> np.ndarray:
-        """The ids (into ``point.ratios.ravel()``) SLSQP sees at ``point``, chosen once per point."""
+        """The ids (into ``point.ratios.ravel()``) SLSQP sees at ``point``, chosen once per
+        point."""
         if point.constraint_ids is None:
             point.constraint_ids = self.all if self.ids is None else self._assign(point.ratios)
         return point.constraint_ids
