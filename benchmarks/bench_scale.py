@@ -28,9 +28,9 @@ from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.timing import TimingProblem, optimize_timing, single_blas_thread
 from traj5455_ros.core.timing.slp import slp_applies
+from traj5455_ros.core.timing.slsqp import solve_slsqp
 
 from bench_dense_paths import LIMITS as DENSE_LIMITS, straight_line_path
-from traj5455_ros.core.timing.slsqp import solve_slsqp
 
 
 def random_walk(num_points: int, joints: int, seed: int = 0):

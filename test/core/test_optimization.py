@@ -313,7 +313,6 @@ def test_an_unusable_trial_step_has_a_finite_cost_and_no_direction(log_duration,
     assert not point.feasible
 
 
-
 # The 38th path of benchmarks/bench_dense_paths.py (seed 7): 26 via points sampled evenly
 # along 5 straight lines through these corners in 5 joints, as MoveIt sends a Cartesian path.
 DENSE_PATH_CORNERS = np.array([
@@ -340,6 +339,7 @@ def test_a_dense_path_moved_by_rounding_plans_as_fast_as_given():
     moved = plan_min_time(points * (1 + 1e-12), PAPER, "5455")
     assert_valid_plan(moved, points * (1 + 1e-12))
     assert moved.duration == pytest.approx(given.duration, rel=1e-2)
+
 
 # --- re-planning from a moving state (what a splice does) -------------------------------
 

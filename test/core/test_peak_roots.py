@@ -72,7 +72,7 @@ def brute_peaks(normalized):
 
 
 @given(seed=st.integers(0, 2**32 - 1), degenerate=st.sampled_from(["none", "zero", "tiny"]))
-def testcandidate_extremes_reach_every_sampled_peak_of_random_pieces(seed, degenerate):
+def test_candidate_extremes_reach_every_sampled_peak_of_random_pieces(seed, degenerate):
     rng = np.random.default_rng(seed)
     normalized = rng.normal(size=(4, 6, 3))
     if degenerate == "zero":

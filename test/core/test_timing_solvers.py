@@ -14,12 +14,11 @@ from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, Plannin
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.peaks import derivative_polynomial
-from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
+from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing, slsqp
 from traj5455_ros.core.timing.banded import _colours, banded_ratio_jacobian
 from traj5455_ros.core.timing.feasibility import feasible_results
 from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
 from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
-from traj5455_ros.core.timing import slsqp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
 from traj5455_ros.core.timing.subsampled import (COARSE_SEGMENTS, densely_sampled,

@@ -7,11 +7,10 @@ state is not rest.
 
 from __future__ import annotations
 
-from functools import partial
-
 import time
 from dataclasses import dataclass
 from enum import Enum
+from functools import partial
 
 import numpy as np
 

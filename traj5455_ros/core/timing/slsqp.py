@@ -136,7 +136,8 @@ def solve_slsqp(problem: TimingProblem, start: TimingPoint,
     SLSQP's steps went far outside the limits, stayed outside until its line search
     failed, and left a plan up to 3.5x the time the second run finds.
     """
-    per_variable = per_variable or slots_per_variable(problem)
+    if per_variable is None:
+        per_variable = slots_per_variable(problem)
     run = _run_from(problem, start, per_variable)
     if run.converged:
         return run

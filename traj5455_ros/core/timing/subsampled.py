@@ -37,7 +37,7 @@ def densely_sampled(problem: TimingProblem) -> bool:
 def turns_gently(problem: TimingProblem) -> bool:
     """Whether the path turns gently from each step to the next, as one sampled along
     lines or smooth curves does (and a random walk does not)."""
-    steps = np.diff(problem.points, axis=0) / problem.limits[0]
+    steps = _scaled_steps(problem.points, problem.limits)
     lengths = np.linalg.norm(steps, axis=1)
     if len(steps) < 2 or not np.all(lengths > 0):
         return False
@@ -45,9 +45,14 @@ def turns_gently(problem: TimingProblem) -> bool:
     return bool(np.median(cosines) > _SMOOTH_TURN)
 
 
+def _scaled_steps(points: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """Steps from each point to the next, in units of each joint's velocity limit."""
+    return np.diff(points, axis=0) / limits[0]
+
+
 def _arc_length(points: np.ndarray, limits: np.ndarray) -> np.ndarray:
-    steps = np.linalg.norm(np.diff(points, axis=0) / limits[0], axis=1)
-    return np.concatenate([[0.0], np.cumsum(steps)])
+    lengths = np.linalg.norm(_scaled_steps(points, limits), axis=1)
+    return np.concatenate([[0.0], np.cumsum(lengths)])
 
 
 def subsampled_start(problem: TimingProblem, optimize) -> TimingPoint | None:
