@@ -7,6 +7,7 @@ import pytest
 from numpy.polynomial.polynomial import polyval
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from scipy.optimize import linprog
 
 from random_paths import straight_line_path
 from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, PlanningError,
@@ -18,6 +19,7 @@ from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing
 from traj5455_ros.core.timing.banded import _colours, banded_ratio_jacobian
 from traj5455_ros.core.timing.feasibility import feasible_results
 from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
+from traj5455_ros.core.timing import slp
 from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
@@ -141,6 +143,42 @@ def test_slp_plans_within_the_limits_near_slsqp(seed, num_points, num_joints, me
         assert polished.converged
         assert all(point.objective >= slp.objective * (1 - 1e-6)
                    for point in feasible_results(polished))
+
+
+@pytest.mark.parametrize("scale", [1.05, 0.95], ids=["inside", "outside"])
+def test_the_lp_without_rows_that_cannot_bind_steps_as_with_every_row(scale):
+    """SLP leaves out of its LP the rows no step inside the box can bring to their bound;
+    the LP with every row, built here, must predict the same decrease, and the step must
+    keep every row (inside the limits) or its excess no larger (outside)."""
+    points, limits = random_walk(np.random.default_rng(5), 40, 3)
+    problem = problem_of("5555", points, limits)
+    point = TimingPoint(problem, optimize_timing(problem, solver=solve_slp)[0].durations
+                        * scale * np.random.default_rng(6).uniform(0.98, 1.02, 39))
+    ids = np.arange(point.ratios.size)
+    rivals = np.flatnonzero(point.runner_ups[0].ravel() > 0)
+    box = np.full(problem.num_segments, 0.05)
+    step, predicted = slp._lp_step(point, ids, rivals, 12, box, point.objective)
+    assert step.shape == box.shape and np.all(np.abs(step) <= box * (1 + 1e-9))
+
+    rows = np.concatenate([ids, rivals])
+    ratios = np.concatenate([point.ratios.ravel(), point.runner_ups[0].ravel()[rivals]])
+    locations = np.concatenate([point.locations.ravel(),
+                                point.runner_ups[1].ravel()[rivals]])
+    jacobian = banded_ratio_jacobian(point, rows, 12, locations, ratios).toarray()
+    count = len(rows)
+    gradient = point.durations / point.objective
+    excess = np.maximum(point.ratios - 1, 0).sum()
+    # every row, each with its slack: ratio + J d - s <= 1, s >= 0 at the penalty
+    full = linprog(np.concatenate([gradient, np.full(count, slp._PENALTY)]),
+                   A_ub=np.hstack([jacobian, -np.eye(count)]), b_ub=1 - ratios,
+                   bounds=[(-b, b) for b in box] + [(0, None)] * count, method="highs")
+    assert full.status == 0
+    assert predicted == pytest.approx(slp._PENALTY * excess - full.fun, rel=1e-8, abs=1e-12)
+    linearized = ratios + jacobian @ step
+    if scale > 1:
+        assert excess == 0 and linearized.max() <= 1 + 1e-9
+    else:
+        assert excess > 0 and np.maximum(linearized - 1, 0).sum() <= excess
 
 
 def test_slp_steps_past_a_peak_that_passes_between_two_extremes():
