@@ -40,7 +40,7 @@ def row(goal: str, what: str, ms: float | None, allowed: float | None) -> None:
     """``ms`` None: not measured (TOPP-RA not installed)."""
     value = f"{ms:>10.3f}" if ms is not None else f"{'-':>10}"
     share = f"{ms / allowed:>9.2f}" if ms is not None and allowed else f"{'-':>9}"
-    print(f"{goal:>4}  {what:<58} {value} {share}")
+    print(f"{goal:>4}  {what:<62} {value} {share}")
 
 
 def long_path(repeats: int) -> None:
@@ -120,7 +120,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
     args = parser.parse_args()
-    print(f"{'goal':>4}  {'step':<58} {'ms':>10} {'÷ allowed':>9}")
+    print(f"{'goal':>4}  {'step':<62} {'ms':>10} {'÷ allowed':>9}")
     with single_blas_thread():
         long_path(args.repeats)
         paper_size(args.repeats)
