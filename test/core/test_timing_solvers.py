@@ -2,6 +2,8 @@
 adjoint one, the sparse SLP against SLSQP, progress and abandonment, the memory bound,
 given timings within round-off, and trivial plans within tiny limits."""
 
+from functools import partial
+
 import numpy as np
 import pytest
 from numpy.polynomial.polynomial import polyval
@@ -15,15 +17,16 @@ from traj5455_ros.core import (BoundaryState, Limits, PlanningAbandoned, Plannin
 from traj5455_ros.core.costs import make_cost
 from traj5455_ros.core.methods import METHODS
 from traj5455_ros.core.peaks import derivative_polynomial
-from traj5455_ros.core.timing import TimingPoint, TimingProblem, optimize_timing, slsqp
+from traj5455_ros.core.timing import (TimingPoint, TimingProblem, optimize_timing, slp, slsqp,
+                                     subsampled)
 from traj5455_ros.core.timing.banded import _colours, banded_ratio_jacobian
 from traj5455_ros.core.timing.feasibility import feasible_results
 from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
-from traj5455_ros.core.timing import slp
 from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
 from traj5455_ros.core.timing.subsampled import (COARSE_SEGMENTS, densely_sampled,
+                                                  subsampled_start,
                                                   turns_gently)
 
 PAPER = Limits(velocity=0.225, acceleration=2.4, jerk=2.4)
@@ -272,6 +275,20 @@ def test_a_path_sampled_more_densely_plans_about_as_fast():
     dense = plan_min_time(straight_line_path(160, CORNERS), PAPER, "5555")
     assert peak_ratios(dense.trajectory, PAPER).max() <= 1 + 1e-9
     assert dense.duration < 1.3 * coarse.duration
+
+
+def test_the_start_of_a_dense_path_slows_down_only_where_it_exceeds_the_limits(monkeypatch):
+    # Read off the plan of a subsample, the whole path passes its sharper corners too fast;
+    # scaled uniformly onto the limits the start took 1.6x as long (1.9-2x at 200-400
+    # points): the time of every other segment was lost to the corners.
+    problem = problem_of("5555", straight_line_path(160, CORNERS), PAPER)
+    coarse = partial(optimize_timing, solver=partial(solve_slsqp, per_variable=1.5))
+    slowed = subsampled_start(problem, coarse)
+    monkeypatch.setattr(subsampled, "_SLOWING_ROUNDS", 0)
+    uniform = subsampled_start(problem, coarse)
+    assert slowed.feasible and slowed.max_ratio >= 1 - 1e-9     # on its tightest limit
+    assert uniform.feasible
+    assert slowed.objective < 0.7 * uniform.objective
 
 
 # two lines through 5 joints, sampled as a Cartesian path arrives from MoveIt

@@ -33,6 +33,16 @@ def rest_scale(ratios: np.ndarray) -> float:
     return float(max(tightest[0], np.sqrt(tightest[1]), np.cbrt(tightest[2])))
 
 
+def segment_time_factors(point: TimingPoint) -> np.ndarray:
+    """(S,) each segment's ``rest_scale`` of its own pieces' peaks: the factor that would
+    put that segment alone on its tightest limit if its peaks scaled only with its own
+    duration."""
+    factors = (point.ratios ** (1.0 / ORDERS)[:, None, None]).max(axis=(0, 2))
+    per_segment = np.zeros(point.problem.num_segments)
+    np.maximum.at(per_segment, point.problem.layout.segment, factors)
+    return per_segment
+
+
 def scale_timing(point: TimingPoint, factor: float) -> TimingPoint:
     """The point with every duration times ``factor``; a free cycle state is scaled along
     (velocity / s, acceleration / s², jerk / s³), which leaves the normalized

@@ -22,7 +22,7 @@ from scipy.optimize import linprog
 from scipy.sparse import csr_matrix, eye as sparse_eye, hstack
 
 from .banded import banded_ratio_jacobian
-from .feasibility import scaled_onto_limits
+from .feasibility import scaled_onto_limits, segment_time_factors
 from .model import ORDERS, Run, TimingPoint, TimingProblem
 
 # Methods whose interpolation response decays along the path: a band of 20 segments
@@ -112,9 +112,7 @@ def _segment_scaling(point: TimingPoint) -> TimingPoint:
     problem = point.problem
     best = point
     for _ in range(_SCALING_ROUNDS):
-        factors = (point.ratios ** (1.0 / ORDERS)[:, None, None]).max(axis=(0, 2))
-        per_segment = np.zeros(problem.num_segments)
-        np.maximum.at(per_segment, problem.layout.segment, factors)
+        per_segment = segment_time_factors(point)
         if not np.all(per_segment > 0):
             break
         point = _on_limits(TimingPoint(problem, point.durations * per_segment))

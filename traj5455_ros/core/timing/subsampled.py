@@ -14,8 +14,9 @@ length it gives every via point its time.
 from __future__ import annotations
 
 import numpy as np
+from scipy.ndimage import gaussian_filter1d, maximum_filter1d
 
-from .feasibility import scaled_onto_limits
+from .feasibility import scaled_onto_limits, segment_time_factors
 from .model import TimingPoint, TimingProblem
 
 # Segments of the subsample at most: on 12 random dense paths of 151-400 points (5555,
@@ -27,6 +28,8 @@ COARSE_SEGMENTS = 80
 _SMOOTH_TURN = 0.9
 # Samples of the coarse plan per via point, to read its arc length.
 _SAMPLES_PER_POINT = 20
+# Rounds of slowing the read-off timing down around its excesses (see _slowed_at_excesses).
+_SLOWING_ROUNDS = 4
 
 
 def densely_sampled(problem: TimingProblem) -> bool:
@@ -69,5 +72,30 @@ def subsampled_start(problem: TimingProblem, optimize) -> TimingPoint | None:
     travelled = _arc_length(trajectory.evaluate(times), problem.limits)
     along = _arc_length(points, problem.limits)
     durations = np.diff(np.interp(along * (travelled[-1] / along[-1]), travelled, times))
-    return scaled_onto_limits(TimingPoint(problem, durations)) if np.all(durations > 0) \
-        else None
+    return _slowed_at_excesses(TimingPoint(problem, durations), stride) \
+        if np.all(durations > 0) else None
+
+
+def _slowed_at_excesses(point: TimingPoint, stride: int) -> TimingPoint | None:
+    """The read-off timing slowed down only where it exceeds the limits, scaled onto them.
+
+    The subsample cuts each corner of the path over about one stride, and read off its
+    plan the whole path passes its sharper corners too fast: on a 151-point path up to
+    6.8x the jerk limit there and on the limits elsewhere, so scaled uniformly onto them
+    it took 1.9x as long as its plan. Each round stretches the segments by their time
+    factors (``segment_time_factors``), each spread over a stride to either side: a
+    timing that is not smooth along the path has peaks of its own (a random 1 % change
+    needed up to twice the time), a factor for each segment alone diverged, and spreads
+    of half a stride or of two gave plans 2-7 % longer (geometric mean, 5555 and bspl5j
+    at 151-400 points, 4 seeds). Of the rounds scaled onto the limits, the fastest.
+    """
+    best = scaled_onto_limits(point)
+    for _ in range(_SLOWING_ROUNDS):
+        excess = np.log(np.maximum(segment_time_factors(point), 1.0))
+        spread = gaussian_filter1d(maximum_filter1d(excess, 2 * stride + 1, mode="nearest"),
+                                   stride, mode="nearest")
+        point = TimingPoint(point.problem, point.durations * np.exp(spread))
+        scaled = scaled_onto_limits(point)
+        if scaled is not None and (best is None or scaled.objective < best.objective):
+            best = scaled
+    return best
