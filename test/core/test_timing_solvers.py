@@ -296,6 +296,17 @@ GENTLE_CORNERS = [[-0.14, -0.08, -0.08, -0.05, -0.11], [-0.14, -0.02, -0.13, 0.0
                   [-0.2, -0.16, -0.05, 0.0, -0.05]]
 
 
+def test_a_long_sampled_path_plans_faster_from_a_plan_of_every_third_point(monkeypatch):
+    # 700 via points: the 80-segment subsample cuts each corner over 9 of them; planned
+    # from every third via point as well (itself from its own subsamples), 0.91x the time
+    points = straight_line_path(700, GENTLE_CORNERS)
+    refined = plan_min_time(points, PAPER, "5555")
+    monkeypatch.setattr(subsampled, "_REFINED_STRIDE", len(points))
+    coarse_only = plan_min_time(points, PAPER, "5555")
+    assert peak_ratios(refined.trajectory, PAPER).max() <= 1 + 1e-9
+    assert refined.duration < 0.95 * coarse_only.duration
+
+
 def test_a_short_sampled_path_plans_as_fast_as_with_every_constraint_in_view(monkeypatch):
     # With random walks' 1.5 slots per variable SLSQP stopped 14 % above the plan that
     # sees every peak constraint: near their limits, the ratios outnumbered the slots.

@@ -31,7 +31,7 @@ from .progress import Watch
 from .slp import DECAYING_METHODS, slp_applies, slp_serves, solve_slp
 from .slsqp import SLOTS_PER_VARIABLE, slsqp_constraint_count, solve_slsqp
 from .starts import chord_timing, displacements, starting_points
-from .subsampled import densely_sampled, subsampled_start
+from .subsampled import COARSE_SEGMENTS, densely_sampled, subsampled_start
 
 # every piece well defined for a streamer while costing nothing noticeable.
 TRIVIAL_SEGMENT_DURATION = 1e-3
@@ -119,12 +119,7 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         # as much compute again. Where SLSQP plans it did not pay: 5555 at 80-120 points
         # reached the same plans without it; 5455 and 545 8-17 % shorter ones at 100-200
         # points, but longer ones at 300-400, and each start costs N³ there.
-        # The subsample's plan is only a start: planned with random walks' share of SLSQP's
-        # slots instead of a gentle path's, the whole plans at 100-1000 points came within
-        # -1 to +2 % in 0.5-0.7x the compute (bench_scale.py --path dense, 5555, bspl5j).
-        coarse_solver = partial(solve_slsqp, per_variable=SLOTS_PER_VARIABLE)
-        starts[0] = (subsampled_start(problem, partial(optimize_timing, solver=coarse_solver))
-                     or starts[0])
+        starts[0] = subsampled_start(problem, _plan_subsample) or starts[0]
     solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
     found, near_misses, iterations = [], [], 0
     for start in starts:
@@ -155,6 +150,16 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
             if back is not None and back.objective < point.objective:
                 point = back
     return point, iterations, converged
+
+
+def _plan_subsample(problem: TimingProblem) -> tuple[TimingPoint, int, bool]:
+    """The plan of a subsample, only a start (subsampled.py): up to COARSE_SEGMENTS by
+    SLSQP with random walks' share of its slots (with a gentle path's, whole plans at
+    100-1000 points came within -1 to +2 %, in 1.4-2x the compute: bench_scale.py --path
+    dense, 5555, bspl5j), a longer one as any path."""
+    if problem.num_segments > COARSE_SEGMENTS:
+        return optimize_timing(problem)
+    return optimize_timing(problem, solver=partial(solve_slsqp, per_variable=SLOTS_PER_VARIABLE))
 
 
 def plan_min_time(positions, limits: Limits, method: str = "5455",

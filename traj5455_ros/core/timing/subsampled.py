@@ -30,6 +30,12 @@ _SMOOTH_TURN = 0.9
 _SAMPLES_PER_POINT = 20
 # Rounds of slowing the read-off timing down around its excesses (see _slowed_at_excesses).
 _SLOWING_ROUNDS = 4
+# Beyond 3 x COARSE_SEGMENTS the subsample cuts corners by more strides than SLP wins back
+# (5555 and bspl5j at 1000 points: 15.2-16.3 s where 12.9-14.7 s were reachable); there
+# every third via point is planned too, itself through these starts, and the faster
+# start is taken: over 300-1000 points and 4 seeds, Σh 0.942x on geometric mean (0.80 to
+# 1.0: never longer), for 1.65x the compute (up to 3.1 s a plan at 1000 points).
+_REFINED_STRIDE = 3
 
 
 def densely_sampled(problem: TimingProblem) -> bool:
@@ -60,10 +66,23 @@ def _arc_length(points: np.ndarray, limits: np.ndarray) -> np.ndarray:
 
 def subsampled_start(problem: TimingProblem, optimize) -> TimingPoint | None:
     """From rest: the timing read off the plan of a subsample (every k-th via point and the
-    last), scaled onto the limits, or None when two via points would share a time.
-    ``optimize`` plans the subsample (``planner.optimize_timing`` with a solver)."""
+    last), slowed down where it exceeds the limits and scaled onto them; or None when two
+    via points would share a time. ``optimize`` plans a subsample (``planner.optimize_timing``).
+
+    The subsample has at most COARSE_SEGMENTS segments; where that takes a stride above
+    _REFINED_STRIDE, every _REFINED_STRIDE-th via point is planned as well (a dense path
+    of its own, so through this same start in turn), and the faster start is taken.
+    """
+    strides = [-(-problem.num_segments // COARSE_SEGMENTS)]
+    if strides[0] > _REFINED_STRIDE:
+        strides.append(_REFINED_STRIDE)
+    starts = [start for start in (_read_off(problem, optimize, stride) for stride in strides)
+              if start is not None]
+    return min(starts, key=lambda point: point.objective, default=None)
+
+
+def _read_off(problem: TimingProblem, optimize, stride: int) -> TimingPoint | None:
     points = problem.points
-    stride = -(-problem.num_segments // COARSE_SEGMENTS)
     kept = np.unique(np.append(np.arange(0, len(points), stride), len(points) - 1))
     coarse = TimingProblem(problem.method, points[kept], problem.limits, problem.start,
                            problem.end, problem.cost, watch=problem.watch)
