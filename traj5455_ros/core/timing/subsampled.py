@@ -31,10 +31,11 @@ _SAMPLES_PER_POINT = 20
 # Rounds of slowing the read-off timing down around its excesses (see _slowed_at_excesses).
 _SLOWING_ROUNDS = 4
 # Beyond 3 x COARSE_SEGMENTS the subsample cuts corners by more strides than SLP wins back
-# (5555 and bspl5j at 1000 points: 15.2-16.3 s where 12.9-14.7 s were reachable); there
-# every third via point is planned too, itself through these starts, and the faster
-# start is taken: over 300-1000 points and 4 seeds, Σh 0.942x on geometric mean (0.80 to
-# 1.0: never longer), for 1.65x the compute (up to 3.1 s a plan at 1000 points).
+# (5555 and bspl5j at 1000 points, 4 seeds: 15.2-16.3 s, where 6 of the 8 plans from every
+# third via point took 12.9-14.7 s); there every third via point is planned too, itself
+# through these starts, and the faster start is taken: over 300-1000 points, Σh 0.942x
+# on geometric mean (0.80 to 1.0: never longer), for 1.65x the compute (up to 3.1 s a
+# plan at 1000 points).
 _REFINED_STRIDE = 3
 
 
@@ -67,7 +68,8 @@ def _arc_length(points: np.ndarray, limits: np.ndarray) -> np.ndarray:
 def subsampled_start(problem: TimingProblem, optimize) -> TimingPoint | None:
     """From rest: the timing read off the plan of a subsample (every k-th via point and the
     last), slowed down where it exceeds the limits and scaled onto them; or None when two
-    via points would share a time. ``optimize`` plans a subsample (``planner.optimize_timing``).
+    via points would share a time. ``optimize`` plans a subsample
+    (``planner._plan_subsample``).
 
     The subsample has at most COARSE_SEGMENTS segments; where that takes a stride above
     _REFINED_STRIDE, every _REFINED_STRIDE-th via point is planned as well (a dense path
