@@ -277,6 +277,15 @@ def test_a_path_sampled_more_densely_plans_about_as_fast():
     assert dense.duration < 1.3 * coarse.duration
 
 
+def test_one_more_via_point_does_not_make_a_dense_path_much_slower():
+    # SLSQP plans 149 segments, SLP 150: alone, SLP planned the 151-point line 12 % longer
+    # than SLSQP the 150-point one; SLSQP from the chord start runs beside it there
+    shorter = plan_min_time(straight_line_path(150, CORNERS), PAPER, "5555")
+    longer = plan_min_time(straight_line_path(151, CORNERS), PAPER, "5555")
+    assert peak_ratios(longer.trajectory, PAPER).max() <= 1 + 1e-9
+    assert longer.duration <= 1.01 * shorter.duration
+
+
 def test_the_start_of_a_dense_path_slows_down_only_where_it_exceeds_the_limits(monkeypatch):
     # Read off the plan of a subsample, the whole path passes its sharper corners too fast;
     # scaled uniformly onto the limits the start took 1.6x as long (1.9-2x at 200-400

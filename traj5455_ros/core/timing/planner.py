@@ -41,6 +41,13 @@ PLANNING_MEMORY_BOUND = 4 * 2 ** 30
 # A solver's stopping point at most this far outside the limits (relative) is restored
 # by SLP when the closed-form or Newton step cannot.
 _RESTORE_REACH = 1e-3
+# Densely sampled paths of fewer segments than this are also planned by SLSQP from the
+# chord start, and the better plan is kept: SLP alone planned 150 segments 12 % longer
+# than SLSQP 149 (a straight-line path of 3 joints). On bench_scale.py --path dense at
+# 151-200 points (5555 and bspl5j, 3 seeds, 24 plans) Σh 0.929x on geometric mean (0.84
+# to 1.0, 17 plans shorter by more than 1 %), for a median 3.9 s of compute instead of
+# 0.5 (at most 10.9 s); at 225-250 points SLSQP's plans were as often longer as shorter.
+_SLSQP_ON_DENSE_PATHS_BELOW = 200
 
 
 class PlanStatus(str, Enum):
@@ -113,17 +120,21 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         given = ((feasible_step(given) or given)
                  if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None)
     starts, least = starting_points(problem, shape, given)
+    solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
+    runs = [(solve, start) for start in starts]
     if problem.at_rest and slp_applies(problem) and densely_sampled(problem):
         # A MoveIt-like path (subsampled.py): its start replaces the chord start (from rest
         # the first), from which SLP ended 1.2-5.5x longer on all 22 such paths measured, in
         # as much compute again. Where SLSQP plans it did not pay: 5555 at 80-120 points
         # reached the same plans without it; 5455 and 545 8-17 % shorter ones at 100-200
         # points, but longer ones at 300-400, and each start costs N³ there.
-        starts[0] = subsampled_start(problem, _plan_subsample) or starts[0]
-    solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
+        chord = starts[0]
+        runs[0] = (solve, subsampled_start(problem, _plan_subsample) or chord)
+        if solver is None and problem.num_segments < _SLSQP_ON_DENSE_PATHS_BELOW:
+            runs.append((solve_slsqp, chord))
     found, near_misses, iterations = [], [], 0
-    for start in starts:
-        run = solve(problem, start)
+    for run_solver, start in runs:
+        run = run_solver(problem, start)
         iterations += run.iterations
         least = min([least, run.point], key=lambda p: p.max_ratio)
         # a feasible start is one of them, at worst
