@@ -167,9 +167,11 @@ def _plan_subsample(problem: TimingProblem) -> tuple[TimingPoint, int, bool]:
     """The plan of a subsample, only a start (subsampled.py): up to COARSE_SEGMENTS by
     SLSQP with random walks' share of its slots (with a gentle path's, whole plans at
     100-1000 points came within -1 to +2 %, in 1.4-2x the compute: bench_scale.py --path
-    dense, 5555, bspl5j), a longer one as any path."""
+    dense, 5555, bspl5j), a longer one by its own solver alone. With SLSQP beside SLP
+    (_SLSQP_ON_DENSE_PATHS_BELOW) the subsamples of 460 and 520 points took 4.7-6.9 s
+    instead of 1.5-1.7, and one whole plan was 9 % longer."""
     if problem.num_segments > COARSE_SEGMENTS:
-        return optimize_timing(problem)
+        return optimize_timing(problem, solver=solve_slp if slp_applies(problem) else None)
     return optimize_timing(problem, solver=partial(solve_slsqp, per_variable=SLOTS_PER_VARIABLE))
 
 
