@@ -56,7 +56,7 @@ def long_path(repeats: int) -> None:
     point = TimingPoint(problem, plan.durations)
     row("1", "one evaluation: interpolate, exact peaks, runner-ups",
         median_ms(lambda: TimingPoint(problem, plan.durations).runner_ups, repeats), allowed)
-    reach = np.exp(2.0 * np.repeat(slp.ORDERS, point.ratios[0].size) * _RADIUS)
+    reach = np.exp(slp._REACH * np.repeat(slp.ORDERS, point.ratios[0].size) * _RADIUS)
     ids = np.flatnonzero(point.ratios.ravel() * reach >= 1)
     rivals = np.flatnonzero(point.runner_ups[0].ravel() * reach >= 1)
     box = np.full(problem.num_segments, _RADIUS)

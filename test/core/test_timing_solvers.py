@@ -2,8 +2,6 @@
 adjoint one, the sparse SLP against SLSQP, progress and abandonment, the memory bound,
 given timings within round-off, and trivial plans within tiny limits."""
 
-from functools import partial
-
 import numpy as np
 import pytest
 from numpy.polynomial.polynomial import polyval
@@ -21,7 +19,8 @@ from traj5455_ros.core.timing import (TimingPoint, TimingProblem, optimize_timin
                                      subsampled)
 from traj5455_ros.core.timing.banded import _colours, banded_ratio_jacobian
 from traj5455_ros.core.timing.feasibility import feasible_results
-from traj5455_ros.core.timing.planner import PLANNING_MEMORY_BOUND, dense_jacobian_bytes
+from traj5455_ros.core.timing.planner import (PLANNING_MEMORY_BOUND, _plan_subsample,
+                                              dense_jacobian_bytes)
 from traj5455_ros.core.timing.slp import DECAYING_METHODS, solve_slp
 from traj5455_ros.core.timing.slsqp import solve_slsqp
 from traj5455_ros.core.timing.starts import chord_timing
@@ -140,11 +139,11 @@ def test_slp_plans_within_the_limits_near_slsqp(seed, num_points, num_joints, me
     # settle in a neighbouring local optimum, which SLSQP started there cannot improve:
     # seen in 2 draws of 400, up to 11 % above SLSQP's (434, one joint, seeds 227 and
     # 1928309970). On the long paths it plans, bench_scale.py measures it within 5.1e-4.
-    slp, slsqp_optimum = runs[solve_slp], runs[solve_slsqp]
-    if slp.objective > slsqp_optimum.objective * 1.01:
-        polished = solve_slsqp(problem, slp)
+    slp_optimum, slsqp_optimum = runs[solve_slp], runs[solve_slsqp]
+    if slp_optimum.objective > slsqp_optimum.objective * 1.01:
+        polished = solve_slsqp(problem, slp_optimum)
         assert polished.converged
-        assert all(point.objective >= slp.objective * (1 - 1e-6)
+        assert all(point.objective >= slp_optimum.objective * (1 - 1e-6)
                    for point in feasible_results(polished))
 
 
@@ -190,9 +189,9 @@ def test_slp_steps_past_a_peak_that_passes_between_two_extremes():
     # and SLP stopped 1.26e-3 above SLSQP; with the runner-up's rows 4e-4
     points, limits = random_walk(np.random.default_rng(1), 151, 6)
     problem = problem_of("5555", points, limits)
-    slp, _, _ = optimize_timing(problem, solver=solve_slp)
-    slsqp, _, _ = optimize_timing(problem, solver=solve_slsqp)
-    assert slp.feasible and slp.objective <= slsqp.objective * (1 + 8e-4)
+    slp_optimum, _, _ = optimize_timing(problem, solver=solve_slp)
+    slsqp_optimum, _, _ = optimize_timing(problem, solver=solve_slsqp)
+    assert slp_optimum.feasible and slp_optimum.objective <= slsqp_optimum.objective * (1 + 8e-4)
 
 
 def test_long_paths_plan_with_slp_in_memory_linear_in_n():
@@ -291,10 +290,9 @@ def test_the_start_of_a_dense_path_slows_down_only_where_it_exceeds_the_limits(m
     # scaled uniformly onto the limits the start took 1.6x as long (1.9-2x at 200-400
     # points): the time of every other segment was lost to the corners.
     problem = problem_of("5555", straight_line_path(160, CORNERS), PAPER)
-    coarse = partial(optimize_timing, solver=partial(solve_slsqp, per_variable=1.5))
-    slowed = subsampled_start(problem, coarse)
+    slowed = subsampled_start(problem, _plan_subsample)
     monkeypatch.setattr(subsampled, "_SLOWING_ROUNDS", 0)
-    uniform = subsampled_start(problem, coarse)
+    uniform = subsampled_start(problem, _plan_subsample)
     assert slowed.feasible and slowed.max_ratio >= 1 - 1e-9     # on its tightest limit
     assert uniform.feasible
     assert slowed.objective < 0.7 * uniform.objective

@@ -97,6 +97,11 @@ def check_memory(problem: TimingProblem) -> None:
             f"above the bound of {PLANNING_MEMORY_BOUND / 2**30:g} GiB{hint}")
 
 
+def _default_solver(problem: TimingProblem):
+    """SLP where it applies (``slp_applies``), else SLSQP."""
+    return solve_slp if slp_applies(problem) else solve_slsqp
+
+
 def optimize_timing(problem: TimingProblem, context: str = "limits",
                     initial: np.ndarray | None = None, solver=None
                     ) -> tuple[TimingPoint, int, bool]:
@@ -104,9 +109,8 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
 
     ``initial`` (S,): durations to start from as well, if they are within the limits up to
     GIVEN_TIMING_TOLERANCE (then moved exactly inside); the result is then never worse by
-    the cost than they are. ``solver``: ``solve_slp`` or ``solve_slsqp``; by default SLP
-    where it applies (``slp_applies``), else SLSQP (the full optimizer, also the
-    benchmarks' reference).
+    the cost than they are. ``solver``: ``solve_slp`` or ``solve_slsqp``; by default
+    ``_default_solver`` (SLSQP is the full optimizer, also the benchmarks' reference).
     """
     # a free cycle state starts at rest
     state = np.zeros_like(problem.limits) if problem.free_cycle_state else None
@@ -120,7 +124,7 @@ def optimize_timing(problem: TimingProblem, context: str = "limits",
         given = ((feasible_step(given) or given)
                  if given.max_ratio <= 1 + GIVEN_TIMING_TOLERANCE else None)
     starts, least = starting_points(problem, shape, given)
-    solve = solver or (solve_slp if slp_applies(problem) else solve_slsqp)
+    solve = solver or _default_solver(problem)
     runs = [(solve, start) for start in starts]
     if problem.at_rest and slp_applies(problem) and densely_sampled(problem):
         # A MoveIt-like path (subsampled.py): its start replaces the chord start (from rest
@@ -171,7 +175,7 @@ def _plan_subsample(problem: TimingProblem) -> tuple[TimingPoint, int, bool]:
     (_SLSQP_ON_DENSE_PATHS_BELOW) the subsamples of 460 and 520 points took 4.7-6.9 s
     instead of 1.5-1.7, and one whole plan was 9 % longer."""
     if problem.num_segments > COARSE_SEGMENTS:
-        return optimize_timing(problem, solver=solve_slp if slp_applies(problem) else None)
+        return optimize_timing(problem, solver=_default_solver(problem))
     return optimize_timing(problem, solver=partial(solve_slsqp, per_variable=SLOTS_PER_VARIABLE))
 
 
